@@ -1,0 +1,210 @@
+"""Command line: ``chipsim info|run ...``.
+
+User errors (a bad project file, a foreign state file, a blow-up) print one clear message and
+exit with code 2; there is no traceback for them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from chipsim import __version__
+from chipsim.errors import ChipSimError
+
+
+def _bbox(x):
+    return x.min(axis=0).tolist(), x.max(axis=0).tolist()
+
+
+def cmd_info(args) -> int:
+    import numpy as np
+
+    from chipsim.generator.scenes import available_memory, build_scene, check_memory
+    from chipsim.neighbors import find_pairs
+    from chipsim.project import load_project
+    from chipsim.simulation import Simulation
+
+    spec = load_project(args.project)
+    est = check_memory(spec, force=args.force)
+    scene = build_scene(spec, force=args.force)
+    st = scene.state
+    print(f"project      {args.project}")
+    print(f"scene        {spec.scene_type}, {spec.dim}D, lattice {spec['samplingLattice']}")
+    print(f"particles    {st.n:,} ({int(st.fixed.sum()):,} fixed, "
+          f"{int(st.boundary.sum()):,} boundary)")
+    print("bodies       name         role       material      particles")
+    for line in scene.summary():
+        print(f"             {line}")
+    print("materials    name         particles  sample distance")
+    for k, name in enumerate(st.material_names):
+        print(f"             {name:<12} {int((st.material == k).sum()):>9,d}  "
+              f"{spec.sample_distance(name):g} m")
+    lo, hi = _bbox(st.x)
+    print(f"bounding box [{', '.join(f'{v:.6g}' for v in lo)}] .. "
+          f"[{', '.join(f'{v:.6g}' for v in hi)}] m")
+    h = spec["smoothingLength"]
+    i, j = find_pairs(st.x, h)
+    counts = np.bincount(np.concatenate([i, j]), minlength=st.n) if st.n else np.zeros(0)
+    print(f"neighbours   within h = {h:g} m: min {counts.min()}, mean {counts.mean():.1f}, "
+          f"max {counts.max()} ({i.size:,} pairs)")
+    sim = Simulation(spec, st, bodies=scene.bodies)
+    stable = sim.solver.stable_dt(st)
+    print(f"time step    {sim.dt:.4g} s ({spec['timeStepMode']}; stable bound {stable:.4g} s, "
+          f"signal speed {sim.solver.speed:.5g} m/s)")
+    print(f"memory       about {est['bytes'] / 2**20:,.1f} MiB estimated "
+          f"({available_memory() / 2**30:.1f} GiB available)")
+    for note in sim.notes:
+        print(f"note         {note}")
+    return 0
+
+
+def cmd_run(args) -> int:
+    from tqdm import tqdm
+
+    from chipsim.io.vtk import VTKSeries
+    from chipsim.simulation import Simulation
+
+    if args.resume:
+        sim = Simulation.load(args.resume)
+        source = args.resume
+    else:
+        if not args.project:
+            raise ChipSimError("chipsim run: give a PROJECT file or --resume STATE")
+        sim = Simulation.from_file(args.project, force=args.force)
+        source = args.project
+    spec = sim.spec
+    out = Path(args.out or Path("out") / Path(source).stem)
+    out.mkdir(parents=True, exist_ok=True)
+    until = args.until if args.until is not None else (
+        None if args.steps is not None else spec["maxSimulationTime"])
+    save_every = args.save_every if args.save_every is not None else spec["saveIntervall"]
+
+    log_lines = spec.describe() + [f"note: {n}" for n in sim.notes]
+    (out / "run.log").write_text("\n".join(log_lines) + "\n")
+    if not args.quiet:
+        for line in log_lines:
+            print(line)
+
+    vtk = VTKSeries(out)
+    saved = []
+
+    def save_outputs():
+        path = out / f"state_{sim.steps:08d}.h5"
+        sim.save(path)
+        vtk.write(sim.state)
+        saved.append(path)
+
+    if sim.steps == 0 or args.resume:
+        vtk.write(sim.state)
+    start_wall = time.perf_counter()
+    start_step = sim.steps
+    total = until if until is not None else None
+    bar = tqdm(total=total, disable=args.quiet, unit="s sim", mininterval=0.5,
+               bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}<{remaining}]{postfix}"
+               if total is not None else "{desc} {elapsed}{postfix}",
+               desc="run", initial=sim.time if total is not None else 0)
+    last_time = sim.time
+
+    def callback(s):
+        nonlocal last_time
+        if save_every and s.steps % save_every == 0:
+            save_outputs()
+        if s.steps % 50 == 0 or (until is not None and s.time + 0.5 * s.dt >= until):
+            elapsed = time.perf_counter() - start_wall
+            rate = (s.steps - start_step) / elapsed if elapsed > 0 else 0.0
+            if total is not None:
+                bar.update(s.time - last_time)
+            last_time = s.time
+            bar.set_postfix_str(f"step {s.steps}, {rate:,.0f} steps/s, dt {s.dt:.3g} s",
+                                refresh=False)
+        return False
+
+    try:
+        sim.run(until=until, steps=args.steps, callback=callback)
+    finally:
+        bar.close()
+    wall = time.perf_counter() - start_wall
+    if not saved or saved[-1] != out / f"state_{sim.steps:08d}.h5":
+        save_outputs()
+    st = sim.state
+    run_info = {
+        "chipsim_version": __version__,
+        "project": str(source),
+        "sceneType": spec.scene_type,
+        "dimension": spec.dim,
+        "solver": sim.solver.name,
+        "particles": st.n,
+        "particles_fixed": int(st.fixed.sum()),
+        "particles_per_material": {n: int((st.material == k).sum())
+                                   for k, n in enumerate(st.material_names)},
+        "steps": sim.steps - start_step,
+        "time": sim.time,
+        "dt_last": sim.dt,
+        "wall_seconds": wall,
+        "steps_per_second": (sim.steps - start_step) / wall if wall > 0 else None,
+        "energy": sim.energy(),
+        "notes": sim.notes,
+        "state_files": [p.name for p in saved],
+        "parameters": spec.to_dict(),
+    }
+    from chipsim.io.atomic import atomic_write_text
+    atomic_write_text(out / "run.json", json.dumps(run_info, indent=2))
+    print(f"ran {run_info['steps']} steps to t = {sim.time:.6g} s in {wall:.2f} s wall "
+          f"({st.n:,} particles)")
+    print(f"outputs in {out.resolve()}: run.json, run.log, {len(saved)} state file(s) "
+          f"(latest {saved[-1].name}), VTK series particles.pvd")
+    return 0
+
+
+def cmd_docs(args) -> int:
+    from chipsim.docs import write_reference
+    path = write_reference(args.output)
+    print(f"wrote {path}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="chipsim", description=__doc__.splitlines()[0])
+    ap.add_argument("--version", action="version", version=f"chipsim {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("info", help="particle counts, bounding box, neighbours, dt, memory")
+    p.add_argument("project")
+    p.add_argument("--force", action="store_true", help="build even if memory looks short")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("run", help="run a project headless, writing states, VTK and run.json")
+    p.add_argument("project", nargs="?")
+    p.add_argument("--until", type=float, help="simulated end time [s] (default maxSimulationTime)")
+    p.add_argument("--steps", type=int, help="number of steps")
+    p.add_argument("--out", help="output folder (default out/<project name>)")
+    p.add_argument("--save-every", type=int, help="state + VTK file every N steps")
+    p.add_argument("--resume", metavar="STATE", help="continue from an HDF5 state file")
+    p.add_argument("--force", action="store_true", help="run even if memory looks short")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no parameter log")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("docs", help="write the project-file reference (docs/project-files.md)")
+    p.add_argument("--output", default="docs/project-files.md")
+    p.set_defaults(func=cmd_docs)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ChipSimError as err:
+        print(f"chipsim: error: {err}", file=sys.stderr)
+        return err.exit_code
+    except KeyboardInterrupt:
+        print("chipsim: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

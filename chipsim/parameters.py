@@ -1,0 +1,245 @@
+"""Every project-file key, declared once.
+
+Each ``Param`` gives the key (the seed's spelling, user guide section 4), its type, unit, default,
+bounds and a description. This one table drives validation and defaults in ``chipsim.project``
+and the generated reference ``docs/project-files.md`` (``python -m chipsim.docs``).
+
+Types: ``float``, ``int``, ``bool``, ``str``, ``enum`` (one of ``choices``), ``vec`` (3 numbers;
+in 2D 2 or 3, z ignored), ``material`` (a material name), ``materialTable`` (entries
+``{"material": M, "value": x}``), ``pairTable`` (``{"material1": A, "material2": B, "value": x}``),
+``definitionTable`` (``{"material": M, "baseMaterial": B}``), ``bodies`` (list of body objects).
+A default of ``DERIVED`` is computed from other values; the description says how.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from chipsim.materials import MATERIAL_TABLES, PAIR_TABLES
+
+DERIVED = "derived"
+
+SCENE_TYPES = ["SPH_BLOCK", "SPH_CUTTING", "SPH_BOUNDARY", "SPH_BODIES",
+               "MCA_BLOCK", "MCA_CUTTING", "MCA_BOUNDARY", "MCA_BODIES"]
+
+
+@dataclass(frozen=True)
+class Param:
+    key: str
+    type: str
+    unit: str
+    default: object
+    description: str
+    section: str                      # "all", "block", "cutting", "boundary", "bodies", "mca", "sph", "run"
+    minimum: float | None = None      # inclusive
+    positive: bool = False            # strictly > 0 (every component for vectors)
+    maximum: float | None = None
+    choices: tuple = ()
+    deprecated: str = ""              # non-empty: accepted, warned about with this text
+    new: bool = False                 # not in the seed's user guide
+
+
+def _mat_table(key: str, unit: str, text: str, **kw) -> Param:
+    return Param(key, "materialTable", unit, "library", text, kw.pop("section", "all"), **kw)
+
+
+def _pair_table(key: str, unit: str, text: str, **kw) -> Param:
+    return Param(key, "pairTable", unit, "library", text, "mca", **kw)
+
+
+PARAMS: list[Param] = [
+    # --- necessary for all simulations (user guide 4.2) ---
+    Param("sceneType", "enum", "", None,
+          "Scene to build: method (SPH or MCA) and family (BLOCK, CUTTING, BOUNDARY, BODIES). "
+          "Required.", "all", choices=tuple(SCENE_TYPES)),
+    Param("comment", "str", "", "",
+          "Free text about the project; ignored by the simulator.", "all", new=True),
+    Param("stepTime", "float", "s", 1e-7,
+          "Time step. Used as is with timeStepMode \"fixed\" (a value above the stability bound "
+          "is warned about once); with \"auto\" only where no stability bound applies.",
+          "all", positive=True),
+    Param("timeStepMode", "enum", "", "auto",
+          "\"auto\": dt from the acoustic CFL condition with the p-wave speed, recomputed as the "
+          "state changes; \"fixed\": stepTime.", "all", choices=("auto", "fixed"), new=True),
+    Param("courantNumber", "float", "", 0.25,
+          "C in dt = C h / (c_p + |v|max) for timeStepMode \"auto\".", "all",
+          positive=True, maximum=1.0, new=True),
+    Param("dimension", "int", "", 3,
+          "2 (plane strain, x-y plane) or 3.", "all", choices=(2, 3), new=True),
+    Param("samplingLattice", "enum", "", "cubic",
+          "Lattice the bodies are sampled on: \"cubic\" (the seed's, 6 nearest neighbours) or "
+          "\"hcp\" (hexagonal close packed, 12; triangular in 2D).", "all",
+          choices=("cubic", "hcp"), new=True),
+    Param("maxSimulationTime", "float", "s", 0.01,
+          "Simulated time at which a run stops (chipsim run --until overrides).", "run",
+          positive=True),
+    Param("screenshotIntervall", "int", "steps", 0,
+          "Write a frame every this many steps during a run (0: none). Seed spelling.", "run",
+          minimum=0),
+    Param("saveIntervall", "int", "steps", 0,
+          "Write an HDF5 state and a VTK file every this many steps (0: only at the end).",
+          "run", minimum=0, new=True),
+    Param("materialTable", "definitionTable", "", [],
+          "Defines new material names from library ones: "
+          "[{\"material\": \"MySteel\", \"baseMaterial\": \"Steel\"}]; table entries then "
+          "override the copy.", "all", new=True),
+    # --- BLOCK scenes (user guide 4.3) ---
+    Param("blockDimensions", "vec", "m", [0.015, 0.015, 0.015],
+          "Size [x, y, z] of the block.", "block", positive=True),
+    Param("blockPosition", "vec", "m", [0.0, 0.0085, 0.0],
+          "Centre of the block.", "block"),
+    Param("blockMaterial", "material", "", "Steel", "Material of the block.", "block"),
+    Param("floorDimensions", "vec", "m", [0.03, 0.005, 0.03],
+          "Size of the floor (fixed particles); its top face is at y = 0 unless floorPosition "
+          "is given.", "block", positive=True),
+    Param("floorPosition", "vec", "m", DERIVED,
+          "Centre of the floor. Default: [0, -floorDimensions.y / 2, 0].", "block", new=True),
+    Param("floorMaterial", "material", "", "Floor",
+          "Material of the floor; \"None\" for no floor.", "block"),
+    Param("wedgePosition", "vec", "m", [0.0, 0.0, 0.0],
+          "BLOCK scenes: centre of the wedge's bounding box.", "block"),
+    Param("wedgeDimensions", "vec", "m", [0.01, 0.01, 0.01],
+          "BLOCK scenes: bounding box of the wedge (apex at the top centre).", "block",
+          positive=True),
+    Param("wedgeAngle", "float", "deg", 60.0,
+          "BLOCK scenes: apex angle of the wedge. CUTTING scenes: the tool's wedge angle "
+          "(between rake and flank face).", "all", positive=True, maximum=179.0),
+    Param("wedgeMaterial", "material", "", "None",
+          "BLOCK scenes: material of the wedge (fixed particles); \"None\" for no wedge.",
+          "block"),
+    Param("obstacleBlocksCenter", "vec", "m", [0.0, 0.0, 0.0],
+          "Midpoint between the two obstacle blocks.", "block"),
+    Param("obstacleBlocksDistance", "float", "m", 0.05,
+          "Distance between the centres of the two obstacle blocks (along x).", "block",
+          positive=True),
+    Param("obstacleBlocksDimensions", "vec", "m", [0.005, 0.005, 0.005],
+          "Size of each obstacle block.", "block", positive=True),
+    Param("obstacleBlocksMaterial", "material", "", "None",
+          "Material of the obstacle blocks (fixed); \"None\" for none.", "block"),
+    Param("useFixedVelocity", "bool", "", False,
+          "Start the block with fixedVelocity.", "block"),
+    Param("fixedVelocity", "vec", "m/s", [0.0, 0.0, 0.0],
+          "Initial velocity of the block when useFixedVelocity is true.", "block"),
+    # --- CUTTING scenes (user guide 4.4) ---
+    Param("workpieceDimensions", "vec", "m", [0.02, 0.01, 0.01],
+          "Size of the workpiece; it spans x in [-L, 0] (the tool starts at the right) and "
+          "y in [0, H] unless workpiecePosition is given.", "cutting", positive=True),
+    Param("workpiecePosition", "vec", "m", DERIVED,
+          "Centre of the workpiece. Default: [-L/2, H/2, 0].", "cutting", new=True),
+    Param("workpieceRippleFrequency", "float", "1/m", 0.0,
+          "Spatial frequency of a sine ripple on the top surface (seed 4.6).", "cutting",
+          minimum=0.0),
+    Param("workpieceRippleAmplitude", "float", "m", 0.0,
+          "Amplitude of the ripple; 0 for a flat surface.", "cutting", minimum=0.0),
+    Param("workpieceMaterial", "material", "", "Steel", "Material of the workpiece.", "cutting"),
+    Param("fixedLayerHeight", "float", "m", 0.001,
+          "Height of the fixed bottom layers of the workpiece.", "cutting", minimum=0.0),
+    Param("fixedLayerRippleFrequency", "float", "1/m", 0.0, "Unused.", "cutting",
+          minimum=0.0, deprecated="fixedLayerRippleFrequency is deprecated (seed 4.4) and ignored"),
+    Param("fixedLayerRippleAmplitude", "float", "m", 0.0, "Unused.", "cutting",
+          minimum=0.0, deprecated="fixedLayerRippleAmplitude is deprecated (seed 4.4) and ignored"),
+    Param("fixedColumnWidth", "float", "m", 0.001,
+          "Width of the fixed end columns at the far (left) end of the workpiece (seed 4.5).",
+          "cutting", minimum=0.0, new=True),
+    Param("fixedColumnHeight", "float", "m", DERIVED,
+          "Height limit of the fixed end columns, from the bottom. Default: the full height.",
+          "cutting", minimum=0.0, new=True),
+    Param("toolDimensions", "vec", "m", [0.005, 0.008, 0.01],
+          "Bounding box of the tool [x, y, z]; the cutting edge is at its lower front corner.",
+          "cutting", positive=True),
+    Param("cuttingEdgeCenter", "vec", "m", [0.001, 0.007, 0.0],
+          "Position of the cutting edge (the tool tip).", "cutting"),
+    Param("cuttingAngle", "float", "deg", 10.0,
+          "Rake angle gamma (seed fig. 6, red); clearance angle = 90 - wedgeAngle - "
+          "cuttingAngle must be >= 0.", "cutting", minimum=-60.0, maximum=60.0),
+    Param("feedRate", "vec", "m/s", [-1.0, 0.0, 0.0],
+          "Velocity of the tool.", "cutting"),
+    Param("toolMaterial", "material", "", "Tool",
+          "Material of the tool (fixed, moves with feedRate).", "cutting"),
+    # --- BOUNDARY scenes (user guide 2.3; seed 7.2.1) ---
+    Param("vesselDimensions", "vec", "m", [0.04, 0.02, 0.04],
+          "BOUNDARY scenes: outer size of an open-top vessel of boundary particles.",
+          "boundary", positive=True, new=True),
+    Param("vesselPosition", "vec", "m", [0.0, 0.01, 0.0],
+          "BOUNDARY scenes: centre of the vessel.", "boundary", new=True),
+    Param("vesselMaterial", "material", "", "None",
+          "BOUNDARY scenes: material of the vessel; \"None\" for none.", "boundary", new=True),
+    # --- BODIES scenes ---
+    Param("bodies", "bodies", "", [],
+          "BODIES scenes: list of bodies, each {\"name\", \"geometry\" (a CSG tree), "
+          "\"material\", \"fixed\", \"boundary\", \"velocity\"}; see 'Bodies' below.",
+          "bodies", new=True),
+    # --- MCA (user guide 4.5) ---
+    Param("dryFriction", "float", "", 0.0,
+          "Dry friction coefficient mu between automata (seed eq. 3.64), for all pairs not "
+          "in dryFrictionTable.", "mca", minimum=0.0),
+    Param("mcaPairModel", "enum", "", "seed",
+          "\"seed\": raw pair tables; \"calibrated\": pair stiffness derived from E and nu.",
+          "mca", choices=("seed", "calibrated"), new=True),
+    # --- SPH (user guide 4.6) ---
+    Param("smoothingLength", "float", "m", DERIVED,
+          "Kernel support radius h. Default: 2 x the smallest sample distance (seed 4.6).",
+          "sph", positive=True),
+    Param("yieldGamma", "float", "", 0.01,
+          "Seed solid model: displacement, relative to the sample distance, at which "
+          "plastic deformation starts (seed 7.4.2 value).", "sph", minimum=0.0),
+    Param("creepGamma", "float", "", 0.1,
+          "Seed solid model: relative displacement beyond which bonds break (seed 7.4.2).",
+          "sph", minimum=0.0),
+    Param("sphSolidModel", "enum", "", "corotated",
+          "Elastic solid formulation: \"seed\" (Solenthaler) or \"corotated\".", "sph",
+          choices=("seed", "corotated", "updated-lagrangian"), new=True),
+    _mat_table("gammaTable", "", "Unused.", section="sph",
+               deprecated="gammaTable is deprecated (user guide 4.6) and ignored"),
+]
+
+_TABLE_TEXT = {
+    "densityTable": ("kg/m^3", "Density per material."),
+    "gravityTable": ("m/s^2", "Gravity per material (magnitude, acting along -y)."),
+    "shearModulusTable": ("Pa", "Shear modulus per material. Default: E / (2 (1 + nu))."),
+    "viscosityTable": ("Pa s", "Viscosity per material."),
+    "viscosityStiffnessTable": ("", "Viscosity stiffness k per material (seed 4.6)."),
+    "poissonRatioTable": ("", "Poisson's ratio per material."),
+    "youngsModulusTable": ("Pa", "Young's modulus per material."),
+    "sampleDistanceTable": ("m", "Distance between orthogonal neighbouring particles per "
+                                 "material. Default: the smallest extent of the bodies made "
+                                 "of the material / 10."),
+}
+_PAIR_TEXT = {
+    "ljpAlphaTable": ("J", "Lennard-Jones alpha of a pair (seed eq. 3.57). Default 2e-3 "
+                           "(seed 7.1.1)."),
+    "frictionEtaTable": ("", "Viscous friction eta of a pair (seed eq. 3.58). Default 1.5e-5."),
+    "yieldAngleTable": ("rad", "Yield angle of a pair (seed eq. 3.63). Default 1.7647e-4."),
+    "contactedRadiusTable": ("m", "Contact distance r0 of a pair. Default r_i + r_j (half the "
+                                  "sum of the sample distances)."),
+    "minLinkedRadiusTable": ("m", "Distance below which a link forms. Default 1.05 r0."),
+    "maxLinkedRadiusTable": ("m", "Distance beyond which a link breaks. Default 1.2 r0."),
+    "dryFrictionTable": ("", "Dry friction mu of a pair (seed 7.1 'frictionMus'). "
+                             "Default: dryFriction."),
+}
+for _key in MATERIAL_TABLES:
+    _unit, _text = _TABLE_TEXT[_key]
+    PARAMS.append(_mat_table(_key, _unit, _text, section="mca" if _key == "shearModulusTable"
+                             else ("run" if _key == "sampleDistanceTable" else "all"),
+                             positive=_key in ("densityTable", "sampleDistanceTable"),
+                             minimum=None if _key == "gravityTable" else 0.0,
+                             maximum=0.5 if _key == "poissonRatioTable" else None))
+for _key in PAIR_TABLES:
+    _unit, _text = _PAIR_TEXT[_key]
+    PARAMS.append(_pair_table(_key, _unit, _text, new=_key == "dryFrictionTable"))
+
+BY_KEY: dict[str, Param] = {p.key: p for p in PARAMS}
+
+#: keys of a body in a BODIES scene: name -> (type, default, description)
+BODY_KEYS = {
+    "name": ("str", DERIVED, "Name shown in logs. Default: body<index>."),
+    "geometry": ("csg", None, "CSG tree (required), e.g. {\"box\": {\"center\": [0, 0, 0], "
+                              "\"size\": [0.1, 0.1, 0.1]}}."),
+    "material": ("material", None, "Material name (required)."),
+    "fixed": ("bool", False, "Particles held in place."),
+    "boundary": ("bool", False, "Sample only the surface, as boundary particles (SPH)."),
+    "velocity": ("vec", [0.0, 0.0, 0.0], "Initial velocity [m/s]."),
+}
+
+#: keys the seed wrote that mean something already declared (old spelling -> key)
+RENAMED = {"sampleDensityTable": "densityTable", "frictionMusTable": "dryFrictionTable"}

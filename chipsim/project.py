@@ -1,0 +1,551 @@
+"""Project files: JSON -> validated ``ProjectSpec`` with every default resolved.
+
+The keys and their meaning are the seed's (user guide, appendix C, section 4), declared once in
+``chipsim.parameters``. Parsing is strict and says where: every problem is a ``ProjectError``
+naming the file and the key path, e.g.
+``projects/x.json: blockMaterial: unknown material 'Steal' (did you mean 'Steel'?)``.
+
+``ProjectSpec.to_dict()`` writes the resolved project back (every key explicit, tables listing
+every material used); reading that dict again gives an equal spec.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from chipsim import materials as matlib
+from chipsim.errors import ProjectError
+from chipsim.parameters import BODY_KEYS, BY_KEY, DERIVED, RENAMED, Param
+
+#: material keys each scene family uses, with the body they describe
+FAMILY_MATERIAL_KEYS = {
+    "BLOCK": ["blockMaterial", "floorMaterial", "wedgeMaterial", "obstacleBlocksMaterial"],
+    "CUTTING": ["workpieceMaterial", "toolMaterial"],
+    "BOUNDARY": ["blockMaterial", "obstacleBlocksMaterial", "vesselMaterial"],
+    "BODIES": [],
+}
+#: the dimension key of the body each material key names (for sample-distance checks)
+BODY_SIZE_KEY = {
+    "blockMaterial": "blockDimensions", "floorMaterial": "floorDimensions",
+    "wedgeMaterial": "wedgeDimensions", "obstacleBlocksMaterial": "obstacleBlocksDimensions",
+    "workpieceMaterial": "workpieceDimensions", "toolMaterial": "toolDimensions",
+    "vesselMaterial": "vesselDimensions",
+}
+#: bodies thinner than this many sample distances are refused
+MIN_LAYERS = 1.0
+#: derived sample distance = smallest body extent / this
+DEFAULT_LAYERS = 10.0
+
+
+def _suggest(word: str, candidates) -> str:
+    close = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def _describe(value) -> str:
+    text = json.dumps(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+# ----------------------------------------------------------------------------------------------
+# reading JSON
+# ----------------------------------------------------------------------------------------------
+
+def _reject_constant(name: str):
+    raise ValueError(f"{name} is not a number a project file may hold (use a finite value)")
+
+
+def _no_duplicates(pairs):
+    out = {}
+    for k, v in pairs:
+        if k in out:
+            raise ValueError(f"key '{k}' appears twice in one object")
+        out[k] = v
+    return out
+
+
+def read_json(path: str | Path) -> dict:
+    """Read a JSON file strictly: no NaN/Infinity, no duplicate keys; errors give line, column."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ProjectError("no such file", source=str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ProjectError(f"cannot read the file ({exc})", source=str(path)) from None
+    try:
+        data = json.loads(text, parse_constant=_reject_constant, object_pairs_hook=_no_duplicates)
+    except json.JSONDecodeError as exc:
+        raise ProjectError(f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}",
+                           source=str(path)) from None
+    except ValueError as exc:
+        raise ProjectError(str(exc), source=str(path)) from None
+    if not isinstance(data, dict):
+        raise ProjectError("a project file must hold a JSON object {...}", source=str(path))
+    return data
+
+
+# ----------------------------------------------------------------------------------------------
+# value checks
+# ----------------------------------------------------------------------------------------------
+
+def _number(value, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ProjectError(f"expected a number, got {_describe(value)}", key)
+    if not math.isfinite(value):
+        raise ProjectError(f"expected a finite number, got {value}", key)
+    return float(value)
+
+
+def _bounds(x: float, p: Param | None, key: str, positive=False, minimum=None, maximum=None):
+    positive = positive or (p is not None and p.positive)
+    minimum = minimum if minimum is not None else (p.minimum if p else None)
+    maximum = maximum if maximum is not None else (p.maximum if p else None)
+    if positive and x <= 0:
+        raise ProjectError(f"must be greater than zero, got {x:g}", key)
+    if minimum is not None and x < minimum:
+        raise ProjectError(f"must be at least {minimum:g}, got {x:g}", key)
+    if maximum is not None and x > maximum:
+        raise ProjectError(f"must be at most {maximum:g}, got {x:g}", key)
+
+
+def check_vector(value, key: str, dim: int, positive=False) -> list[float]:
+    """A vector of 3 numbers (2 or 3 in 2D; a missing z is 0). Returns 3 floats."""
+    lengths = (2, 3) if dim == 2 else (3,)
+    if not isinstance(value, list) or len(value) not in lengths:
+        want = "2 or 3 numbers [x, y(, z)]" if dim == 2 else "3 numbers [x, y, z]"
+        raise ProjectError(f"expected {want}, got {_describe(value)}", key)
+    out = [_number(c, f"{key}[{i}]") for i, c in enumerate(value)]
+    if len(out) == 2:
+        out.append(0.0)
+    if positive:
+        for i in range(dim):
+            if out[i] <= 0:
+                raise ProjectError(f"sizes must be greater than zero, got {out[i]:g} "
+                                   f"in component {'xyz'[i]}", key)
+    return out
+
+
+def _check_simple(p: Param, value, dim: int):
+    key = p.key
+    if p.type == "float":
+        x = _number(value, key)
+        _bounds(x, p, key)
+        return x
+    if p.type == "int":
+        x = _number(value, key)
+        if x != int(x):
+            raise ProjectError(f"expected a whole number, got {value}", key)
+        x = int(x)
+        if p.choices and x not in p.choices:
+            raise ProjectError(f"must be one of {', '.join(map(str, p.choices))}, got {x}", key)
+        _bounds(x, p, key)
+        return x
+    if p.type == "bool":
+        if not isinstance(value, bool):
+            raise ProjectError(f"expected true or false, got {_describe(value)}", key)
+        return value
+    if p.type in ("str", "material", "enum"):
+        if not isinstance(value, str):
+            raise ProjectError(f"expected a string, got {_describe(value)}", key)
+        if p.type == "enum" and value not in p.choices:
+            raise ProjectError(f"'{value}' is not one of {', '.join(p.choices)}"
+                               f"{_suggest(value, p.choices)}", key)
+        return value
+    if p.type == "vec":
+        return check_vector(value, key, dim, positive=p.positive)
+    raise AssertionError(p.type)
+
+
+# ----------------------------------------------------------------------------------------------
+# the spec
+# ----------------------------------------------------------------------------------------------
+
+@dataclass
+class Body:
+    """One body of a BODIES scene, validated. ``geometry`` is the CSG tree as JSON."""
+
+    name: str
+    geometry: dict
+    material: str
+    fixed: bool = False
+    boundary: bool = False
+    velocity: list = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+    def to_dict(self) -> dict:
+        return dict(name=self.name, geometry=self.geometry, material=self.material,
+                    fixed=self.fixed, boundary=self.boundary, velocity=list(self.velocity))
+
+
+@dataclass
+class ProjectSpec:
+    """A validated project: every declared key resolved, the materials it uses, pair values.
+
+    ``values[key]`` holds every simple key (defaults filled in); ``materials[name]`` the
+    resolved ``Material`` of each material the scene uses (library values overridden by the
+    tables); ``pairs[(a, b)]`` the MCA pair values for each ordered pair of used materials;
+    ``from_file`` records which keys the file set; ``warnings`` what was deprecated or odd.
+    """
+
+    values: dict
+    materials: dict
+    pairs: dict
+    bodies: list
+    source: str | None = None
+    from_file: set = field(default_factory=set)
+    warnings: list = field(default_factory=list)
+
+    def __getitem__(self, key):
+        return self.values[key]
+
+    @property
+    def scene_type(self) -> str:
+        return self.values["sceneType"]
+
+    @property
+    def method(self) -> str:
+        return self.scene_type.split("_", 1)[0]
+
+    @property
+    def family(self) -> str:
+        return self.scene_type.split("_", 1)[1]
+
+    @property
+    def dim(self) -> int:
+        return self.values["dimension"]
+
+    @property
+    def material_names(self) -> list[str]:
+        return list(self.materials)
+
+    def sample_distance(self, material: str) -> float:
+        return self.materials[material].sampleDistance
+
+    def to_dict(self) -> dict:
+        """The resolved project as a JSON-ready dict; ``parse_project`` of it gives this spec."""
+        out = {}
+        for key, value in self.values.items():
+            if BY_KEY[key].deprecated and key not in self.from_file:
+                continue
+            out[key] = list(value) if isinstance(value, list) else value
+        out["materialTable"] = [dict(e) for e in self.values.get("materialTable", [])]
+        for table, attr in matlib.MATERIAL_TABLES.items():
+            out[table] = [{"material": name, "value": getattr(m, attr)}
+                          for name, m in self.materials.items()]
+        for table, attr in matlib.PAIR_TABLES.items():
+            out[table] = [{"material1": a, "material2": b, "value": v[attr]}
+                          for (a, b), v in self.pairs.items()]
+        out["bodies"] = [b.to_dict() for b in self.bodies]
+        return out
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    def describe(self) -> list[str]:
+        """Lines for the run log: every resolved value and where it came from."""
+        lines = [f"project {self.source or '(dict)'}: {self.scene_type}, {self.dim}D"]
+        for key, value in self.values.items():
+            p = BY_KEY.get(key)
+            if p is None or p.type in ("materialTable", "pairTable", "definitionTable", "bodies"):
+                continue
+            origin = "file" if key in self.from_file else "default"
+            unit = f" {p.unit}" if p.unit else ""
+            lines.append(f"  {key} = {_describe(value)}{unit} ({origin})")
+        for name, m in self.materials.items():
+            vals = ", ".join(f"{k}={v:g}" for k, v in m.values().items() if v is not None)
+            lines.append(f"  material {name}: {vals}")
+        for (a, b), v in self.pairs.items():
+            vals = ", ".join(f"{k}={x:g}" for k, x in v.items())
+            lines.append(f"  pair {a}->{b}: {vals}")
+        for w in self.warnings:
+            lines.append(f"  warning: {w}")
+        return lines
+
+
+def load_project(path: str | Path) -> ProjectSpec:
+    """Read and validate a project file."""
+    data = read_json(path)
+    return parse_project(data, source=str(path))
+
+
+def parse_project(data: dict, source: str | None = None) -> ProjectSpec:
+    """Validate a project dict; errors name ``source`` and the key path."""
+    try:
+        return _parse(data, source)
+    except ProjectError as err:
+        raise err.located(source=source) from None
+
+
+def _parse(data: dict, source: str | None) -> ProjectSpec:
+    if not isinstance(data, dict):
+        raise ProjectError("a project must be a JSON object {...}")
+    warnings: list[str] = []
+    data = dict(data)
+    for old, new in RENAMED.items():
+        if old in data:
+            if new in data:
+                raise ProjectError(f"both '{old}' (old spelling) and '{new}' are given", old)
+            warnings.append(f"{old} is an old spelling of {new}; read as {new}")
+            data[new] = data.pop(old)
+    for key in data:
+        if key not in BY_KEY:
+            raise ProjectError(f"unknown key{_suggest(key, BY_KEY)}", key)
+    if "sceneType" not in data:
+        raise ProjectError("missing: every project needs a sceneType, one of "
+                           + ", ".join(BY_KEY["sceneType"].choices), "sceneType")
+    dim_value = data.get("dimension", BY_KEY["dimension"].default)
+    dim = _check_simple(BY_KEY["dimension"], dim_value, 3)
+
+    values: dict = {}
+    for p in BY_KEY.values():
+        if p.type in ("materialTable", "pairTable", "definitionTable", "bodies"):
+            continue
+        if p.key in data:
+            if p.deprecated:
+                warnings.append(p.deprecated)
+            values[p.key] = _check_simple(p, data[p.key], dim)
+        else:
+            values[p.key] = p.default if p.default != DERIVED else None
+            if isinstance(values[p.key], list):
+                values[p.key] = list(values[p.key])
+    family = values["sceneType"].split("_", 1)[1]
+
+    # materials: library names, aliases and the project's own definitions
+    definitions = _parse_definitions(data.get("materialTable", []))
+    known = {**{n: matlib.lookup(n) for n in matlib.known_names()},
+             **{n: m for n, (m, _) in definitions.items()}}
+
+    def check_material(name: str, key: str) -> str:
+        if name == matlib.NO_MATERIAL or name in known:
+            return name
+        raise ProjectError(f"unknown material '{name}'{_suggest(name, known)}; known: "
+                           + ", ".join(sorted(matlib.LIBRARY)) + " (or define it in materialTable)",
+                           key)
+
+    used: list[str] = []
+    extents: dict[str, list] = {}          # material -> [(key, smallest extent)]
+    for key in FAMILY_MATERIAL_KEYS[family]:
+        name = check_material(values[key], key)
+        if name == matlib.NO_MATERIAL:
+            continue
+        if name not in used:
+            used.append(name)
+        size = values[BODY_SIZE_KEY[key]]
+        extents.setdefault(name, []).append((BODY_SIZE_KEY[key], min(size[:dim])))
+    # other materials named in other keys must still exist (a typo is an error everywhere)
+    for p in BY_KEY.values():
+        if p.type == "material" and p.key in data:
+            check_material(values[p.key], p.key)
+    bodies = []
+    if family == "BODIES":
+        bodies = _parse_bodies(data.get("bodies", []), dim, check_material)
+        if not bodies:
+            raise ProjectError("a BODIES scene needs at least one body", "bodies")
+        for i, b in enumerate(bodies):
+            if b.material not in used:
+                used.append(b.material)
+            extents.setdefault(b.material, []).append(
+                (f"bodies[{i}].geometry", _geometry_extent(b.geometry, dim, f"bodies[{i}].geometry")))
+    elif "bodies" in data and data["bodies"]:
+        warnings.append(f"bodies is only read in BODIES scenes; ignored in {values['sceneType']}")
+    if not used:
+        raise ProjectError("the scene has no bodies (every material key is \"None\")",
+                           FAMILY_MATERIAL_KEYS[family][0] if FAMILY_MATERIAL_KEYS[family] else None)
+
+    # per-material tables
+    overrides: dict[str, dict] = {n: {} for n in known}
+    for table, attr in matlib.MATERIAL_TABLES.items():
+        p = BY_KEY[table]
+        for idx, (name, value) in enumerate(_parse_table(data.get(table, []), table, warnings)):
+            check_material(name, f"{table}[{idx}].material")
+            _bounds(value, p, f"{table}[{idx}].value")
+            overrides.setdefault(name, {})[attr] = value
+    if "gammaTable" in data:
+        _parse_table(data["gammaTable"], "gammaTable", warnings)
+        warnings.append(BY_KEY["gammaTable"].deprecated)
+
+    resolved = {}
+    for name in used:
+        base = known[name]
+        m = replace(base, name=name, **overrides.get(name, {}))
+        if "youngsModulus" in overrides.get(name, {}) or "poissonRatio" in overrides.get(name, {}):
+            if "shearModulus" not in overrides.get(name, {}) and base.shearModulus is not None \
+                    and base.kind != "fluid":
+                m = replace(m, shearModulus=None)   # re-derive G from the new E, nu
+        if m.sampleDistance is None:
+            smallest = min(e for _, e in extents[name])
+            m = replace(m, sampleDistance=smallest / DEFAULT_LAYERS)
+        resolved[name] = m.resolved()
+    for name, m in resolved.items():
+        for key, extent in extents[name]:
+            if m.sampleDistance > extent / MIN_LAYERS:
+                raise ProjectError(
+                    f"sample distance {m.sampleDistance:g} m of material '{name}' is larger "
+                    f"than the body ({key}: smallest extent {extent:g} m); use a smaller "
+                    f"sampleDistanceTable value", "sampleDistanceTable")
+
+    # pair tables: defaults derived per ordered pair, then the file's entries
+    pairs = {}
+    for a in used:
+        for b in used:
+            pairs[(a, b)] = matlib.pair_defaults(resolved[a].sampleDistance,
+                                                 resolved[b].sampleDistance,
+                                                 values["dryFriction"])
+    for table, attr in matlib.PAIR_TABLES.items():
+        for idx, (a, b, value) in enumerate(_parse_pair_table(data.get(table, []), table)):
+            check_material(a, f"{table}[{idx}].material1")
+            check_material(b, f"{table}[{idx}].material2")
+            if attr != "ljpAlpha" and attr != "frictionEta":
+                # the seed used negative alpha/eta in experiments (7.1.2); radii, angles, mu not
+                _bounds(value, None, f"{table}[{idx}].value", minimum=0.0)
+            if (a, b) in pairs:
+                pairs[(a, b)][attr] = value
+
+    if values["smoothingLength"] is None:
+        values["smoothingLength"] = 2.0 * min(m.sampleDistance for m in resolved.values())
+    if family == "BLOCK" and values["floorPosition"] is None:
+        values["floorPosition"] = [0.0, -0.5 * values["floorDimensions"][1], 0.0]
+    if family == "CUTTING":
+        L, H, _ = values["workpieceDimensions"]
+        if values["workpiecePosition"] is None:
+            values["workpiecePosition"] = [-0.5 * L, 0.5 * H, 0.0]
+        if values["fixedColumnHeight"] is None:
+            values["fixedColumnHeight"] = H
+        clearance = 90.0 - values["wedgeAngle"] - values["cuttingAngle"]
+        if clearance < 0:
+            raise ProjectError(f"the clearance angle 90 - wedgeAngle - cuttingAngle is "
+                               f"{clearance:g} deg; it must be >= 0", "wedgeAngle")
+    values["materialTable"] = [{"material": n, "baseMaterial": base}
+                               for n, (_, base) in definitions.items()]
+    return ProjectSpec(values=values, materials=resolved, pairs=pairs, bodies=bodies,
+                       source=source, from_file=set(data), warnings=warnings)
+
+
+def _parse_table(entries, table: str, warnings: list) -> list[tuple[str, float]]:
+    if not isinstance(entries, list):
+        raise ProjectError("expected a table: a list of {\"material\": ..., \"value\": ...}", table)
+    out, seen = [], set()
+    for idx, e in enumerate(entries):
+        where = f"{table}[{idx}]"
+        if not isinstance(e, dict):
+            raise ProjectError(f"expected an object {{\"material\": ..., \"value\": ...}}, got "
+                               f"{_describe(e)}", where)
+        for k in e:
+            if k == "valueImp":
+                warnings.append(f"{where}.valueImp is not used (a seed leftover); ignored")
+            elif k not in ("material", "value"):
+                raise ProjectError(f"unknown key{_suggest(k, ['material', 'value'])}", f"{where}.{k}")
+        if "material" not in e:
+            raise ProjectError("entry missing 'material'", where)
+        if "value" not in e:
+            raise ProjectError("entry missing 'value'", where)
+        if not isinstance(e["material"], str):
+            raise ProjectError(f"expected a material name, got {_describe(e['material'])}",
+                               f"{where}.material")
+        if e["material"] in seen:
+            raise ProjectError(f"material '{e['material']}' appears twice", where)
+        seen.add(e["material"])
+        out.append((e["material"], _number(e["value"], f"{where}.value")))
+    return out
+
+
+def _parse_pair_table(entries, table: str) -> list[tuple[str, str, float]]:
+    if not isinstance(entries, list):
+        raise ProjectError("expected a table: a list of {\"material1\": ..., \"material2\": ..., "
+                           "\"value\": ...}", table)
+    out, seen = [], set()
+    names = ["material1", "material2", "value"]
+    for idx, e in enumerate(entries):
+        where = f"{table}[{idx}]"
+        if not isinstance(e, dict):
+            raise ProjectError(f"expected an object, got {_describe(e)}", where)
+        for k in e:
+            if k not in names:
+                raise ProjectError(f"unknown key{_suggest(k, names)}", f"{where}.{k}")
+        for k in names:
+            if k not in e:
+                raise ProjectError(f"entry missing '{k}'", where)
+        for k in names[:2]:
+            if not isinstance(e[k], str):
+                raise ProjectError(f"expected a material name, got {_describe(e[k])}", f"{where}.{k}")
+        pair = (e["material1"], e["material2"])
+        if pair in seen:
+            raise ProjectError(f"pair {pair[0]} -> {pair[1]} appears twice", where)
+        seen.add(pair)
+        out.append((pair[0], pair[1], _number(e["value"], f"{where}.value")))
+    return out
+
+
+def _parse_definitions(entries) -> dict:
+    """``materialTable``: new names derived from library materials."""
+    key = "materialTable"
+    if not isinstance(entries, list):
+        raise ProjectError("expected a list of {\"material\": ..., \"baseMaterial\": ...}", key)
+    out = {}
+    for idx, e in enumerate(entries):
+        where = f"{key}[{idx}]"
+        if not isinstance(e, dict) or set(e) != {"material", "baseMaterial"}:
+            raise ProjectError("expected {\"material\": NAME, \"baseMaterial\": LIBRARY_NAME}",
+                               where)
+        name, base = e["material"], e["baseMaterial"]
+        if not isinstance(name, str) or not name or name == matlib.NO_MATERIAL:
+            raise ProjectError(f"not a usable material name: {_describe(name)}", f"{where}.material")
+        found = matlib.lookup(base) if isinstance(base, str) else None
+        if found is None:
+            raise ProjectError(f"unknown base material {_describe(base)}"
+                               f"{_suggest(str(base), matlib.known_names())}",
+                               f"{where}.baseMaterial")
+        if name in out or matlib.lookup(name) is not None:
+            raise ProjectError(f"material '{name}' is already defined", f"{where}.material")
+        out[name] = (replace(found, name=name, source=f"{found.source} (as {base})"), base)
+    return out
+
+
+def _parse_bodies(entries, dim: int, check_material) -> list[Body]:
+    from chipsim.generator.csg_json import shape_from_json
+    if not isinstance(entries, list):
+        raise ProjectError("expected a list of body objects", "bodies")
+    bodies = []
+    for idx, e in enumerate(entries):
+        where = f"bodies[{idx}]"
+        if not isinstance(e, dict):
+            raise ProjectError(f"expected a body object, got {_describe(e)}", where)
+        for k in e:
+            if k not in BODY_KEYS:
+                raise ProjectError(f"unknown key{_suggest(k, BODY_KEYS)}", f"{where}.{k}")
+        for k in ("geometry", "material"):
+            if k not in e:
+                raise ProjectError(f"missing '{k}'", where)
+        if not isinstance(e["material"], str):
+            raise ProjectError(f"expected a material name, got {_describe(e['material'])}",
+                               f"{where}.material")
+        check_material(e["material"], f"{where}.material")
+        if e["material"] == matlib.NO_MATERIAL:
+            raise ProjectError("a body needs a material", f"{where}.material")
+        shape_from_json(e["geometry"], key=f"{where}.geometry")     # validates the tree
+        for k in ("fixed", "boundary"):
+            if k in e and not isinstance(e[k], bool):
+                raise ProjectError(f"expected true or false, got {_describe(e[k])}", f"{where}.{k}")
+        name = e.get("name", f"body{idx}")
+        if not isinstance(name, str):
+            raise ProjectError(f"expected a string, got {_describe(name)}", f"{where}.name")
+        velocity = check_vector(e.get("velocity", [0.0, 0.0, 0.0]), f"{where}.velocity", dim)
+        bodies.append(Body(name=name, geometry=e["geometry"], material=e["material"],
+                           fixed=e.get("fixed", False), boundary=e.get("boundary", False),
+                           velocity=velocity))
+    return bodies
+
+
+def _geometry_extent(tree: dict, dim: int, key: str) -> float:
+    from chipsim.generator.csg_json import shape_from_json
+    shape = shape_from_json(tree, key=key)
+    lo, hi = shape.bounds(dim)
+    ext = [h - l for l, h in zip(lo, hi)]
+    if not all(math.isfinite(x) for x in ext):
+        raise ProjectError("the geometry is unbounded (a halfSpace needs to be intersected "
+                           "with a bounded shape)", key)
+    return min(ext)

@@ -1,0 +1,157 @@
+"""Simulation: the public API. Owns the State and a Solver and runs the step loop.
+
+    sim = Simulation.from_file("projects/default.json")
+    sim.run(until=1e-3)
+    sim.save("out/state.h5")
+    sim2 = Simulation.load("out/state.h5")     # continues bit-identically
+
+See ``chipsim.solvers.base`` for the leapfrog step.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from chipsim import __version__
+from chipsim.errors import SimulationError
+from chipsim.project import ProjectSpec, load_project, parse_project
+from chipsim.solvers import base
+from chipsim.solvers.registry import solver_for
+
+#: check positions for NaN/inf every this many steps (and at the end of each run call)
+FINITE_CHECK_EVERY = 100
+
+
+class Simulation:
+    """A scene in time: ``state`` (arrays), ``solver``, ``spec`` (the validated project)."""
+
+    def __init__(self, spec: ProjectSpec, state, bodies=None, resume: bool = False):
+        self.spec = spec
+        self.state = state
+        self.bodies = bodies or []
+        cls, note = solver_for(spec)
+        self.solver = cls()
+        self.solver.init(state, spec, resume=resume)
+        self.notes = ([note] if note else []) + list(self.solver.notes) + list(spec.warnings)
+        self._dt_warned = False
+        if not resume:
+            self.solver.pre_step(state)
+            self.solver.step(state)
+            state.dt = self._next_dt()
+
+    # --- construction -------------------------------------------------------------------------
+
+    @classmethod
+    def from_spec(cls, spec: ProjectSpec, force: bool = False) -> "Simulation":
+        from chipsim.generator.scenes import build_scene
+        scene = build_scene(spec, force=force)
+        return cls(spec, scene.state, bodies=scene.bodies)
+
+    @classmethod
+    def from_file(cls, path, force: bool = False) -> "Simulation":
+        return cls.from_spec(load_project(path), force=force)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str | None = None, force: bool = False) -> "Simulation":
+        return cls.from_spec(parse_project(data, source=source), force=force)
+
+    # --- properties ---------------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        return self.state.time
+
+    @property
+    def dt(self) -> float:
+        return self.state.dt
+
+    @property
+    def steps(self) -> int:
+        return self.state.step
+
+    def energy(self) -> dict:
+        """Energies in joules (kinetic, gravitational, elastic, ..., total)."""
+        return self.solver.energy(self.state)
+
+    # --- stepping -----------------------------------------------------------------------------
+
+    def _next_dt(self) -> float:
+        stable = self.solver.stable_dt(self.state)
+        step_time = self.spec["stepTime"]
+        if self.spec["timeStepMode"] == "fixed":
+            if step_time > stable and not self._dt_warned:
+                self._dt_warned = True
+                self.notes.append(f"warning: stepTime {step_time:g} s is above the stability "
+                                  f"bound {stable:.3g} s (timeStepMode fixed); expect a blow-up")
+            return step_time
+        return stable if math.isfinite(stable) else step_time
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` steps (kick-drift-kick leapfrog)."""
+        s, solver = self.state, self.solver
+        for _ in range(n):
+            dt = s.dt
+            base.kick(s.v, s.a, s.fixed, 0.5 * dt)
+            base.drift(s.x, s.v, dt)
+            solver.pre_step(s)
+            solver.step(s)
+            base.kick(s.v, s.a, s.fixed, 0.5 * dt)
+            solver.post_step(s)
+            s.time += dt
+            s.step += 1
+            if s.step % FINITE_CHECK_EVERY == 0:
+                self.check_finite()
+            s.dt = self._next_dt()
+
+    def run(self, until: float | None = None, steps: int | None = None, callback=None) -> int:
+        """Step until simulated time ``until`` [s] or for ``steps`` steps, whichever comes first.
+
+        ``callback(sim)`` is called after every step; returning True stops the run.
+        Returns the number of steps taken.
+        """
+        if until is None and steps is None:
+            until = self.spec["maxSimulationTime"]
+        taken = 0
+        while True:
+            if steps is not None and taken >= steps:
+                break
+            # stop when the next step would overshoot by more than half a step
+            if until is not None and self.state.time + 0.5 * self.state.dt >= until:
+                break
+            self.step()
+            taken += 1
+            if callback is not None and callback(self):
+                break
+        self.check_finite()
+        return taken
+
+    def check_finite(self) -> None:
+        """Raise SimulationError naming the first particle with a non-finite position."""
+        x = self.state.x
+        ok = np.isfinite(x).all(axis=1)
+        if not ok.all():
+            i = int(np.argmin(ok))
+            raise SimulationError(
+                f"the run blew up at step {self.state.step} (t = {self.state.time:.6g} s): "
+                f"particle {i} (id {int(self.state.id[i])}) has position {x[i].tolist()}; "
+                f"try a smaller stepTime or timeStepMode \"auto\"")
+
+    # --- state files --------------------------------------------------------------------------
+
+    def save(self, path) -> Path:
+        """Write the full state (arrays, pair state, time, step, dt, project) atomically."""
+        from chipsim.io.hdf5_state import save_state
+        meta = {"solver": self.solver.name, "chipsim_version": __version__}
+        save_state(path, self.state, self.spec.to_dict(), meta)
+        return Path(path)
+
+    @classmethod
+    def load(cls, path) -> "Simulation":
+        """Resume from a state file; continuing gives the same arrays as an unbroken run."""
+        from chipsim.io.hdf5_state import load_state
+        state, spec_dict, _meta = load_state(path)
+        spec = parse_project(spec_dict, source=str(path))
+        return cls(spec, state, resume=True)

@@ -1,0 +1,129 @@
+"""The Solver contract and the pieces every solver shares: leapfrog, gravity, fixed particles.
+
+A step of ``Simulation`` (kick-drift-kick leapfrog, Verlet 1967; velocity Verlet form):
+
+    v += a dt/2          (kick, free particles)
+    x += v dt            (drift; fixed particles move with their prescribed velocity)
+    solver.pre_step      (neighbours, links)
+    solver.step          (forces -> a)
+    v += a dt/2          (kick)
+    solver.post_step     (next dt, fracture)
+
+The solver knows nothing of Qt or files. Kernels are numba functions over plain arrays, each
+thread writing only its own particle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from chipsim.solvers import timestep
+
+
+@njit(cache=True, parallel=True)
+def kick(v, a, fixed, dt_half):
+    """v_i += a_i dt/2 for free particles. v, a: (n, d) [m/s], [m/s^2]; fixed: (n,) bool."""
+    n, d = v.shape
+    for i in prange(n):
+        if not fixed[i]:
+            for k in range(d):
+                v[i, k] += a[i, k] * dt_half
+
+
+@njit(cache=True, parallel=True)
+def drift(x, v, dt):
+    """x_i += v_i dt for every particle (fixed ones carry their prescribed velocity)."""
+    n, d = x.shape
+    for i in prange(n):
+        for k in range(d):
+            x[i, k] += v[i, k] * dt
+
+
+@njit(cache=True, parallel=True)
+def gravity(a, material, fixed, g_by_material):
+    """a_i = -g(material_i) e_y for free particles, 0 for fixed. g_by_material: [m/s^2]."""
+    n = a.shape[0]
+    for i in prange(n):
+        for k in range(a.shape[1]):
+            a[i, k] = 0.0
+        if not fixed[i]:
+            a[i, 1] = -g_by_material[material[i]]
+
+
+@njit(cache=True, parallel=True)
+def max_speed(v, fixed):
+    """max |v_i| over all particles [m/s] (fixed ones included: a moving tool counts)."""
+    n, d = v.shape
+    best = np.zeros(n)
+    for i in prange(n):
+        s = 0.0
+        for k in range(d):
+            s += v[i, k] * v[i, k]
+        best[i] = s
+    return math.sqrt(best.max()) if n else 0.0
+
+
+class Solver:
+    """Base solver: gravity per material, leapfrog, fixed particles, automatic time step.
+
+    Subclasses add forces in ``step`` (calling ``super().step`` first for gravity) and pair
+    state in ``pre_step``/``post_step``. ``notes`` lists what the solver skips, for the run log.
+    """
+
+    name = "base"
+
+    def init(self, state, spec, resume: bool = False) -> None:
+        self.spec = spec
+        self.g = np.array([spec.materials[n].gravity for n in state.material_names], np.float64)
+        self.free = int((~state.fixed).sum())
+        self.moving_fixed = bool(np.any(state.v[state.fixed] != 0.0)) if state.n else False
+        self.spacing = float(min(m.sampleDistance for m in spec.materials.values()))
+        mats = [spec.materials[n] for n in state.material_names]
+        self.speed = max((timestep.signal_speed(m) for m in mats), default=0.0)
+        self.notes = []
+        if not np.any(self.g):
+            self.notes.append("gravity is zero for every material: no gravity kernel")
+        if self.free < state.n:
+            self.notes.append(f"{state.n - self.free} fixed particles are not integrated")
+        self.fixed_warned = False
+
+    def pre_step(self, state) -> None:
+        pass
+
+    def step(self, state) -> None:
+        """Accelerations of all particles into ``state.a``."""
+        if np.any(self.g):
+            gravity(state.a, state.material, state.fixed, self.g)
+        else:
+            state.a[:] = 0.0
+
+    def post_step(self, state) -> None:
+        pass
+
+    def stable_dt(self, state) -> float:
+        """Largest stable step for the current state [s] (acoustic CFL with the P-wave speed)."""
+        vmax = max_speed(state.v, state.fixed)
+        return timestep.acoustic_dt(self.spacing, self.speed, vmax, self.spec["courantNumber"])
+
+    def energy(self, state) -> dict:
+        """Energies in joules: kinetic of the free particles, gravitational potential."""
+        free = ~state.fixed
+        m = state.m[free]
+        kinetic = 0.5 * float(np.sum(m * np.sum(state.v[free] ** 2, axis=1)))
+        g = self.g[state.material[free]]
+        potential = float(np.sum(m * g * state.x[free, 1]))
+        return {"kinetic": kinetic, "gravitational": potential, "elastic": 0.0,
+                "total": kinetic + potential}
+
+
+class GravitySolver(Solver):
+    """Gravity, leapfrog and fixed particles only: no particle interaction.
+
+    The stand-in until the SPH and MCA solvers exist; it exercises the step loop, time step,
+    outputs and state files.
+    """
+
+    name = "gravity"

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Set up everything ChipSim needs on a fresh Debian machine with only Python, then run a job.
+#   bash dev.sh demo   - run the shipped default project headless and print where the outputs are
+#   bash dev.sh test   - run the whole test suite (GUI tests in a real X server under Xvfb)
+# It installs what is missing: the Debian packages the GUI and its tests need (as root or with
+# sudo), a virtual environment in .venv and the Python packages of pyproject.toml.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+DEBIAN_PACKAGES="xvfb xauth libxcb-cursor0 libxkbcommon-x11-0 libxcb-icccm4 libxcb-keysyms1
+libxcb-image0 libxcb-render-util0 libxcb-xinerama0 libxcb-shape0 libgl1 libegl1 libgl1-mesa-dri
+libglib2.0-0 libfontconfig1 libdbus-1-3"
+PYTHON=${PYTHON:-python3}
+
+say() { printf '[dev.sh] %s\n' "$*" >&2; }
+
+install_debian_packages() {
+    local missing=() p
+    command -v dpkg >/dev/null 2>&1 || { say "not a Debian system: skipping system packages"; return 0; }
+    for p in $DEBIAN_PACKAGES; do
+        dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+    done
+    if ! "$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1; then
+        missing+=("python3-venv")
+    fi
+    [ ${#missing[@]} -eq 0 ] && return 0
+    local sudo=""
+    if [ "$(id -u)" -ne 0 ]; then
+        if command -v sudo >/dev/null 2>&1; then sudo="sudo"; else
+            say "cannot install ${missing[*]} (not root, no sudo): the GUI tests will be skipped"
+            return 0
+        fi
+    fi
+    say "installing Debian packages: ${missing[*]}"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+setup_python() {
+    if [ ! -x .venv/bin/python ]; then
+        say "creating the virtual environment .venv"
+        "$PYTHON" -m venv .venv
+    fi
+    # reinstall only when pyproject.toml changed
+    local stamp=.venv/.chipsim-installed want
+    want=$(sha256sum pyproject.toml | cut -d' ' -f1)
+    if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+        say "installing Python packages into .venv"
+        .venv/bin/python -m pip install -q --upgrade pip
+        .venv/bin/python -m pip install -q -e ".[test]"
+        echo "$want" > "$stamp"
+    fi
+}
+
+case "${1:-}" in
+    demo)
+        install_debian_packages
+        setup_python
+        shift
+        .venv/bin/chipsim run projects/default.json --out out/default "$@"
+        ;;
+    test)
+        install_debian_packages
+        setup_python
+        shift
+        if command -v xvfb-run >/dev/null 2>&1; then
+            xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest "$@"
+        else
+            .venv/bin/python -m pytest "$@"
+        fi
+        ;;
+    *)
+        echo "usage: bash dev.sh demo | test [pytest arguments]" >&2
+        exit 2
+        ;;
+esac
