@@ -229,8 +229,8 @@ class ProjectSpec:
         """The resolved project as a JSON-ready dict; ``parse_project`` of it gives this spec."""
         out = {}
         for key, value in self.values.items():
-            if BY_KEY[key].deprecated and key not in self.from_file:
-                continue
+            if (BY_KEY[key].deprecated and key not in self.from_file) or value is None:
+                continue        # None: a derived value this scene family does not use
             out[key] = list(value) if isinstance(value, list) else value
         out["materialTable"] = [dict(e) for e in self.values.get("materialTable", [])]
         for table, attr in matlib.MATERIAL_TABLES.items():

@@ -34,7 +34,7 @@ __all__ = ["LATTICES", "sample", "lattice_volume", "estimate_count"]
 LATTICES = ("cubic", "hcp")
 
 _SQRT3 = math.sqrt(3.0)
-_CHUNK = 1 << 20  # candidate points per chunk (~24 MB of float64 coordinates in 3D)
+_CHUNK = 1 << 18  # candidate points per chunk (6 MB of float64 coordinates in 3D)
 
 
 def _check(spacing, lattice, dim) -> float:

@@ -81,7 +81,9 @@ class Solver:
         self.free = int((~state.fixed).sum())
         self.moving_fixed = bool(np.any(state.v[state.fixed] != 0.0)) if state.n else False
         self.spacing = float(min(m.sampleDistance for m in spec.materials.values()))
-        mats = [spec.materials[n] for n in state.material_names]
+        # waves travel in the free material; fixed particles (floors, tools) carry none
+        free_materials = np.unique(state.material[~state.fixed])
+        mats = [spec.materials[state.material_names[k]] for k in free_materials]
         self.speed = max((timestep.signal_speed(m) for m in mats), default=0.0)
         self.notes = []
         if not np.any(self.g):
