@@ -107,18 +107,15 @@ def cmd_run(args) -> int:
                bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}<{remaining}]{postfix}"
                if total is not None else "{desc} {elapsed}{postfix}",
                desc="run", initial=sim.time if total is not None else 0)
-    last_time = sim.time
 
     def callback(s):
-        nonlocal last_time
         if save_every and s.steps % save_every == 0:
             save_outputs()
         if s.steps % 50 == 0 or (until is not None and s.time + 0.5 * s.dt >= until):
             elapsed = time.perf_counter() - start_wall
             rate = (s.steps - start_step) / elapsed if elapsed > 0 else 0.0
             if total is not None:
-                bar.update(s.time - last_time)
-            last_time = s.time
+                bar.update(min(s.time, total) - bar.n)
             bar.set_postfix_str(f"step {s.steps}, {rate:,.0f} steps/s, dt {s.dt:.3g} s",
                                 refresh=False)
         return False

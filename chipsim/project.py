@@ -526,7 +526,7 @@ def _parse_bodies(entries, dim: int, check_material) -> list[Body]:
         check_material(e["material"], f"{where}.material")
         if e["material"] == matlib.NO_MATERIAL:
             raise ProjectError("a body needs a material", f"{where}.material")
-        shape_from_json(e["geometry"], key=f"{where}.geometry")     # validates the tree
+        shape_from_json(e["geometry"], key=f"{where}.geometry", dim=dim)     # validates the tree
         for k in ("fixed", "boundary"):
             if k in e and not isinstance(e[k], bool):
                 raise ProjectError(f"expected true or false, got {_describe(e[k])}", f"{where}.{k}")
@@ -542,7 +542,7 @@ def _parse_bodies(entries, dim: int, check_material) -> list[Body]:
 
 def _geometry_extent(tree: dict, dim: int, key: str) -> float:
     from chipsim.generator.csg_json import shape_from_json
-    shape = shape_from_json(tree, key=key)
+    shape = shape_from_json(tree, key=key, dim=dim)
     lo, hi = shape.bounds(dim)
     ext = [h - l for l, h in zip(lo, hi)]
     if not all(math.isfinite(x) for x in ext):

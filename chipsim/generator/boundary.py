@@ -30,13 +30,17 @@ def estimate_normals(x, radius: float, inside_hint=None) -> np.ndarray:
     Orientation (the eigenvector's sign is arbitrary):
 
     - ``inside_hint`` a ``Shape``: the normal points to where the shape's sdf grows, i.e. out of
-      the shape (tested at ``x +- radius/2 * n``);
+      the shape (tested at ``x +- radius/2 * n``). A ``Shell`` is replaced by the shape it was
+      carved from (a shell's sdf does not grow outward from the middle of its layer), so the
+      particles of a vessel wall get normals pointing out of the wall material, into the vessel
+      on its inner face;
     - ``inside_hint`` a point ``(d,)``: the normal points away from it (``(x - point) . n >= 0``),
       right for star-shaped bodies such as a sphere about its centre;
     - ``None``: the normal points away from the neighbourhood centroid (``(x - c_i) . n >= 0``).
       On the surface of a filled body the centroid lies inside, so normals point out. On a
-      single layer of particles (a shell) the centroid of a flat patch lies in the layer and the
-      sign is arbitrary, and on a curved one it points to the convex side; pass a hint there.
+      single layer of particles (a shell, ``surface_particles``) the centroid lies in the layer
+      and the sign is unreliable (about a third come out inward on a sampled sphere): pass a
+      hint there.
 
     Rows of particles with fewer than ``d`` neighbours (no plane to fit) are zero.
     """
@@ -70,6 +74,8 @@ def estimate_normals(x, radius: float, inside_hint=None) -> np.ndarray:
         out = -mean  # from the centroid to the particle
         flip = np.einsum("ij,ij->i", normals, out) < 0.0
     elif isinstance(inside_hint, Shape):
+        while isinstance(inside_hint, Shell):
+            inside_hint = inside_hint.shape
         step = 0.5 * radius * normals
         flip = inside_hint.sdf(x + step) < inside_hint.sdf(x - step)
     else:

@@ -476,14 +476,27 @@ def _common_dims(shapes) -> frozenset:
     return dims
 
 
-class Union(Shape):
-    """Points in any of the shapes; sdf = min of the children's sdf."""
+class _SetOperation(Shape):
+    """Common part of Union, Intersection and Difference: a tuple of child shapes."""
 
-    _key = "union"
+    _key = ""
+    _at_least = 1
 
     def __init__(self, *shapes):
-        self.shapes = _shapes(shapes, type(self).__name__, 1)
+        self.shapes = _shapes(shapes, type(self).__name__, self._at_least)
         self.dims = _common_dims(self.shapes)
+
+    def to_json(self):
+        return {self._key: [s.to_json() for s in self.shapes]}
+
+    def __repr__(self):
+        return f"{type(self).__name__}({', '.join(repr(s) for s in self.shapes)})"
+
+
+class Union(_SetOperation):
+    """Points in any of the shapes; sdf = min of the children's sdf. Bounds: the box around all."""
+
+    _key = "union"
 
     def _contains(self, p):
         out = self.shapes[0]._contains(p)
@@ -501,15 +514,9 @@ class Union(Shape):
     def __or__(self, other):
         return Union(*self.shapes, other)
 
-    def to_json(self):
-        return {self._key: [s.to_json() for s in self.shapes]}
 
-    def __repr__(self):
-        return f"{type(self).__name__}({', '.join(repr(s) for s in self.shapes)})"
-
-
-class Intersection(Union):
-    """Points in all of the shapes; sdf = max of the children's sdf."""
+class Intersection(_SetOperation):
+    """Points in all of the shapes; sdf = max of the children's sdf. Bounds: the common box."""
 
     _key = "intersection"
 
@@ -526,24 +533,18 @@ class Intersection(Union):
         b = [s._bounds(d) for s in self.shapes]
         return np.max([x[0] for x in b], axis=0), np.min([x[1] for x in b], axis=0)
 
-    def __or__(self, other):
-        return Union(self, other)
-
     def __and__(self, other):
         return Intersection(*self.shapes, other)
 
 
-class Difference(Union):
+class Difference(_SetOperation):
     """Points in the first shape and in none of the others; sdf = max(a, -b1, -b2, ...).
 
     Bounds are the first shape's.
     """
 
     _key = "difference"
-
-    def __init__(self, *shapes):
-        self.shapes = _shapes(shapes, "Difference", 2)
-        self.dims = _common_dims(self.shapes)
+    _at_least = 2
 
     def _contains(self, p):
         out = self.shapes[0]._contains(p)
@@ -556,9 +557,6 @@ class Difference(Union):
 
     def _bounds(self, d):
         return self.shapes[0]._bounds(d)
-
-    def __or__(self, other):
-        return Union(self, other)
 
 
 # --------------------------------------------------------------------------------------------

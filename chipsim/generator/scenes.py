@@ -179,7 +179,7 @@ def _boundary_plans(spec) -> list[BodyPlan]:
 def _bodies_plans(spec) -> list[BodyPlan]:
     plans = []
     for i, b in enumerate(spec.bodies):
-        shape = shape_from_json(b.geometry, key=f"bodies[{i}].geometry")
+        shape = shape_from_json(b.geometry, key=f"bodies[{i}].geometry", dim=spec.dim)
         if b.boundary:
             shape = Shell(shape, thickness=spec.sample_distance(b.material))
         plans.append(BodyPlan(b.name, b.material, shape, fixed=b.fixed, boundary=b.boundary,

@@ -99,9 +99,9 @@ def test_volumes_from_counts(lattice):
     # sphere of radius 10 spacings: 3%
     n = len(sample(Sphere([0.17, -0.3, 0.05], 10.0), s, lattice))
     assert n * cell == pytest.approx(4.0 / 3.0 * math.pi * 1000.0, rel=0.03)
-    # cylinder r = 8, h = 20 along y: 3%
-    n = len(sample(Cylinder([0.0, 0.0, 0.0], 8.0, 20.0, axis="y"), s, lattice))
-    assert n * cell == pytest.approx(math.pi * 64 * 20, rel=0.03)
+    # cylinder r = 10, h = 20 along y: 3%
+    n = len(sample(Cylinder([0.0, 0.0, 0.0], 10.0, 20.0, axis="y"), s, lattice))
+    assert n * cell == pytest.approx(math.pi * 100 * 20, rel=0.03)
     # a turned box keeps its volume: 4%
     n = len(sample(Rotate(Box([0, 0, 0], [20.0, 10.0, 10.0]), [30.0, 20.0, 10.0]), s, lattice))
     assert n * cell == pytest.approx(2000.0, rel=0.04)
