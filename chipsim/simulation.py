@@ -18,7 +18,6 @@ import numpy as np
 from chipsim import __version__
 from chipsim.errors import SimulationError
 from chipsim.project import ProjectSpec, load_project, parse_project
-from chipsim.solvers import base
 from chipsim.solvers.registry import solver_for
 
 #: check positions for NaN/inf every this many steps (and at the end of each run call)
@@ -94,11 +93,11 @@ class Simulation:
         s, solver = self.state, self.solver
         for _ in range(n):
             dt = s.dt
-            base.kick(s.v, s.a, s.fixed, 0.5 * dt)
-            base.drift(s.x, s.v, dt)
+            solver.kick(s, 0.5 * dt)
+            solver.drift(s, dt)
             solver.pre_step(s)
             solver.step(s)
-            base.kick(s.v, s.a, s.fixed, 0.5 * dt)
+            solver.kick(s, 0.5 * dt)
             solver.post_step(s)
             s.time += dt
             s.step += 1

@@ -99,15 +99,17 @@ def _cell_sort(x, lo, h, nc):
     """Counting sort of the particles into a row-major uniform grid.
 
     ``x: (n, d) float64 [m]``, ``lo: (3,)`` grid origin [m], ``h`` cell size [m], ``nc: (3,)
-    int64`` cells per axis (``nc[2] == 1`` in 2D). A particle whose cell index falls outside the
-    grid goes to the overflow cell ``ncells = prod(nc)``.
+    int64`` cells per axis (``nc[2] == 1`` in 2D). Particle ``i`` is in cell
+    ``floor((x[i] - lo) * (1 / h))`` per axis; one whose cell falls outside the grid goes to the
+    overflow cell ``ncells = prod(nc)``.
 
     Returns ``order: (n,) int64`` (sorted slot -> particle, stable: ascending within a cell),
     ``cell_start: (ncells + 2,) int64`` (the particles of cell ``c`` are
     ``order[cell_start[c]:cell_start[c + 1]]``; the overflow cell is ``c = ncells``) and
-    ``xs: (n, d)`` the positions in sorted order.
+    ``xt: (d, n)`` the positions in sorted order, one contiguous row per axis.
     """
     n, d = x.shape
+    inv = 1.0 / h
     ncells = nc[0] * nc[1] * nc[2]
     cell = np.empty(n, np.int64)
     for i in prange(n):
@@ -115,7 +117,7 @@ def _cell_sort(x, lo, h, nc):
         mul = 1
         inside = True
         for k in range(d):
-            f = np.floor((x[i, k] - lo[k]) / h)
+            f = math.floor((x[i, k] - lo[k]) * inv)
             if f >= 0.0 and f < nc[k]:
                 c += int(f) * mul
             else:
@@ -133,22 +135,24 @@ def _cell_sort(x, lo, h, nc):
         c = cell[i]
         order[fill[c]] = i
         fill[c] += 1
-    xs = np.empty((n, d))
+    xt = np.empty((d, n))
     for s in prange(n):
+        o = order[s]
         for k in range(d):
-            xs[s, k] = x[order[s], k]
-    return order, cell_start, xs
+            xt[k, s] = x[o, k]
+    return order, cell_start, xt
 
 
 @njit(cache=True)
-def _cell_range(p, lo, w, h, m):
-    """Cells ``[a, b]`` of an axis with ``m`` cells that the interval ``[p - w, p + w]`` touches.
+def _cell_range(f, w, inv, m):
+    """Cells ``[a, b]`` of an axis with ``m`` cells that ``[f - w, f + w]`` touches (``f`` is
+    the coordinate relative to the grid origin [m], ``inv`` the inverse cell size [1/m]).
 
-    Returns ``(a, b, exits)``; ``a > b`` when the interval misses the grid; ``exits`` is True when
-    the interval reaches outside the grid (so the overflow cell must be searched too).
+    Returns ``(a, b, exits)``: ``a > b`` when the interval misses the grid; ``exits`` is True when
+    it reaches outside the grid (so the overflow cell must be searched too).
     """
-    fa = np.floor((p - lo - w) / h)
-    fb = np.floor((p - lo + w) / h)
+    fa = math.floor((f - w) * inv)
+    fb = math.floor((f + w) * inv)
     exits = fa < 0.0 or fb > m - 1
     if fa < 0.0:
         fa = 0.0
@@ -160,141 +164,151 @@ def _cell_range(p, lo, w, h, m):
 
 
 @njit(cache=True)
-def _axis_gap(p, c, lo, h):
-    """Distance [m] from coordinate ``p`` to cell ``c`` of an axis (0 inside the cell)."""
-    a = lo + c * h
-    if p < a:
-        return a - p
+def _gap(f, c, h):
+    """Distance [m] from the relative coordinate ``f`` to cell ``c`` of an axis (0 inside)."""
+    a = c * h
+    if f < a:
+        return a - f
     b = a + h
-    if p > b:
-        return p - b
+    if f > b:
+        return f - b
     return 0.0
 
 
 @njit(cache=True)
-def _scan(k, xs, order, cell_start, lo, h, nc, reach, r2, half, out, base):
-    """Neighbours of the particle in sorted slot ``k``; returns their number.
+def _segment(a, b, i, xt, order, px, py, pz, r2, half, store, buf, c):
+    """Test the sorted slots ``[a, b)`` against particle ``i`` at ``(px, py, pz)``.
 
-    Candidates come from the grid rows within ``reach`` [m] (the radius plus a rounding pad) and
-    from the overflow cell when the search sphere leaves the grid. A candidate ``j`` is kept when
-    ``j > i`` (``half``) or ``j != i`` (full list) and ``|x_i - x_j|^2 <= r2``. When ``out`` has
-    room (the fill pass) the original indices are written to ``out[base:base + count]``.
+    Keeps ``j = order[s]`` when ``j > i`` (``half``) or ``j != i``, and
+    ``dx*dx + dy*dy (+ dz*dz) <= r2``; returns the running count ``c``. With ``store``, the kept
+    indices are written to ``buf[c]`` without branches (``buf`` needs one spare element).
+    Unsigned slot indices let the compiler drop negative-index handling.
     """
-    n, d = xs.shape
-    i = order[k]
-    px = xs[k, 0]
-    py = xs[k, 1]
-    pz = xs[k, 2] if d == 3 else 0.0
-    nx = nc[0]
-    ny = nc[1]
-    nz = nc[2]
-    fill = out.shape[0] > 0
-    ncells = nx * ny * nz
-    over0 = cell_start[ncells]
-    _, _, ex = _cell_range(px, lo[0], reach, h, nx)
-    ya, yb, ey = _cell_range(py, lo[1], reach, h, ny)
-    if d == 3:
-        za, zb, ez = _cell_range(pz, lo[2], reach, h, nz)
-    else:
-        za, zb, ez = 0, 0, False
-    reach2 = reach * reach
-    cnt = 0
-    for cz in range(za, zb + 1):
-        gz = _axis_gap(pz, cz, lo[2], h) if d == 3 else 0.0
-        for cy in range(ya, yb + 1):
-            gy = _axis_gap(py, cy, lo[1], h)
-            q = reach2 - gy * gy - gz * gz
-            if q < 0.0:
-                continue
-            xa, xb, _ = _cell_range(px, lo[0], math.sqrt(q), h, nx)
-            if xa > xb:
-                continue
-            row = nx * (cy + ny * cz)
-            s1 = cell_start[row + xb + 1]
-            for s in range(cell_start[row + xa], s1):
-                j = order[s]
-                if half:
-                    if j <= i:
-                        continue
-                elif s == k:
-                    continue
-                dx = px - xs[s, 0]
-                dy = py - xs[s, 1]
-                if d == 3:
-                    dz = pz - xs[s, 2]
-                    d2 = dx * dx + dy * dy + dz * dz
-                else:
-                    d2 = dx * dx + dy * dy
-                if d2 <= r2:
-                    if fill:
-                        out[base + cnt] = j
-                    cnt += 1
-    if k >= over0 or ex or ey or ez:
-        for s in range(over0, n):
-            j = order[s]
-            if half:
-                if j <= i:
-                    continue
-            elif s == k:
-                continue
-            dx = px - xs[s, 0]
-            dy = py - xs[s, 1]
-            if d == 3:
-                dz = pz - xs[s, 2]
-                d2 = dx * dx + dy * dy + dz * dz
-            else:
-                d2 = dx * dx + dy * dy
-            if d2 <= r2:
-                if fill:
-                    out[base + cnt] = j
-                cnt += 1
-    return cnt
+    three = xt.shape[0] == 3
+    for s in range(np.uint64(a), np.uint64(b)):
+        j = order[s]
+        dx = px - xt[0, s]
+        dy = py - xt[1, s]
+        if three:
+            dz = pz - xt[2, s]
+            d2 = dx * dx + dy * dy + dz * dz
+        else:
+            d2 = dx * dx + dy * dy
+        keep = (d2 <= r2) & ((j > i) if half else (j != i))
+        if store:
+            buf[c] = j
+        c += keep
+    return c
 
 
 @njit(cache=True)
-def _sort_short(a, lo, hi):
-    """Insertion sort of ``a[lo:hi]`` in place (neighbour rows are short)."""
-    for p in range(lo + 1, hi):
-        v = a[p]
-        q = p - 1
-        while q >= lo and a[q] > v:
-            a[q + 1] = a[q]
-            q -= 1
-        a[q + 1] = v
+def _scan(k, xt, order, cell_start, lo, h, nc, reach, r2, half, store, buf):
+    """Neighbours of the particle in sorted slot ``k``; returns their number.
+
+    Visits the grid rows (y, z) whose distance to the particle is within ``reach`` [m] (the
+    radius plus a rounding pad) and in each only the x-cells the sphere reaches, then the overflow
+    cell if the sphere leaves the grid or the particle is in it. See :func:`_segment`.
+    """
+    n = xt.shape[1]
+    three = xt.shape[0] == 3
+    i = order[k]
+    px = xt[0, k]
+    py = xt[1, k]
+    pz = xt[2, k] if three else 0.0
+    fx = px - lo[0]
+    fy = py - lo[1]
+    fz = pz - lo[2]
+    inv = 1.0 / h
+    nx = nc[0]
+    ny = nc[1]
+    nz = nc[2]
+    over0 = cell_start[nx * ny * nz]
+    _, _, ex = _cell_range(fx, reach, inv, nx)
+    ya, yb, ey = _cell_range(fy, reach, inv, ny)
+    if three:
+        za, zb, ez = _cell_range(fz, reach, inv, nz)
+    else:
+        za, zb, ez = 0, 0, False
+    reach2 = reach * reach
+    c = 0
+    for cz in range(za, zb + 1):
+        gz = _gap(fz, cz, h) if three else 0.0
+        qz = reach2 - gz * gz
+        for cy in range(ya, yb + 1):
+            gy = _gap(fy, cy, h)
+            q = qz - gy * gy
+            if q < 0.0:
+                continue
+            xa, xb, _ = _cell_range(fx, math.sqrt(q), inv, nx)
+            if xa > xb:
+                continue
+            row = nx * (cy + ny * cz)
+            c = _segment(cell_start[row + xa], cell_start[row + xb + 1], i, xt, order,
+                         px, py, pz, r2, half, store, buf, c)
+    if k >= over0 or ex or ey or ez:
+        c = _segment(over0, n, i, xt, order, px, py, pz, r2, half, store, buf, c)
+    return c
+
+
+@njit(cache=True)
+def _sorted_copy(src, c, dst, b):
+    """``dst[b:b + c] = sorted(src[:c])`` for distinct values: rank counting (branch-free, fast
+    for short rows), or an in-place sort of ``src[:c]`` for long rows."""
+    if c <= 48:
+        for p in range(c):
+            v = src[p]
+            rank = 0
+            for q in range(c):
+                rank += src[q] < v
+            dst[b + rank] = v
+    else:
+        src[:c].sort()
+        for p in range(c):
+            dst[b + p] = src[p]
 
 
 @njit(cache=True, parallel=True)
-def _pairs_csr(xs, order, cell_start, lo, h, nc, reach, r2, half, want_rows):
+def _pairs_csr(xt, order, cell_start, lo, h, nc, reach, r2, half, want_rows):
     """CSR neighbour lists in the original particle order.
 
-    ``xs: (n, d)`` cell-sorted positions [m] with ``order``, ``cell_start`` from ``_cell_sort``;
+    ``xt: (d, n)`` cell-sorted positions [m] with ``order``, ``cell_start`` from ``_cell_sort``;
     ``r2`` the squared radius [m^2]; ``half``: only ``j > i`` (else every ``j != i``).
 
     Returns ``start: (n + 1,) int64``, ``index: (nnz,) int64`` (row ``i`` is
     ``index[start[i]:start[i + 1]]``, ascending) and, if ``want_rows``, ``rows: (nnz,) int64``
-    with the row of every entry (else an empty array). Count pass, prefix sum, fill pass; each
-    ``prange`` iteration writes only its own particle's row.
+    with the row of every entry (else an empty array). Count pass, prefix sum, fill pass; the
+    passes run over the particles in sorted order (memory locality) and each writes only its own
+    particle's count or row. The fill pass runs over chunks of particles so that each thread owns
+    one scratch row.
     """
-    n = xs.shape[0]
-    none = np.empty(0, np.int64)
+    n = xt.shape[1]
     count = np.empty(n, np.int64)
+    nobuf = np.empty(1, np.int64)
     for k in prange(n):
-        count[order[k]] = _scan(k, xs, order, cell_start, lo, h, nc, reach, r2, half, none, 0)
+        count[order[k]] = _scan(k, xt, order, cell_start, lo, h, nc, reach, r2, half, False,
+                                nobuf)
     start = np.empty(n + 1, np.int64)
     start[0] = 0
     for i in range(n):
         start[i + 1] = start[i] + count[i]
-    nnz = start[n]
-    index = np.empty(nnz, np.int64)
-    rows = np.empty(nnz if want_rows else 0, np.int64)
-    for k in prange(n):
-        i = order[k]
-        b = start[i]
-        e = b + _scan(k, xs, order, cell_start, lo, h, nc, reach, r2, half, index, b)
-        _sort_short(index, b, e)
-        if want_rows:
-            for p in range(b, e):
-                rows[p] = i
+    index = np.empty(start[n], np.int64)
+    rows = np.empty(start[n] if want_rows else 0, np.int64)
+    nchunk = min(n, _NCHUNK * 4)
+    for ch in prange(nchunk):
+        k0 = ch * n // nchunk
+        k1 = (ch + 1) * n // nchunk
+        cap = 0
+        for k in range(k0, k1):
+            cap = max(cap, count[order[k]])
+        buf = np.empty(cap + 1, np.int64)
+        for k in range(k0, k1):
+            i = order[k]
+            b = start[i]
+            c = _scan(k, xt, order, cell_start, lo, h, nc, reach, r2, half, True, buf)
+            _sorted_copy(buf, c, index, b)
+            if want_rows:
+                for p in range(b, b + c):
+                    rows[p] = i
     return start, index, rows
 
 
@@ -385,13 +399,13 @@ def _reach(radius, lo3, nc3, h):
 
 
 def _sorted_grid(x, cell_size, reach):
-    """Validated positions -> ``(lo3, h, nc3, order, cell_start, xs)``; raises for NaN/inf."""
+    """Validated positions -> ``(lo3, h, nc3, order, cell_start, xt)``; raises for NaN/inf."""
     bad, lo, hi = _bounds(x)
     if bad >= 0:
         _raise_non_finite(x, int(bad))
     lo3, h, nc3 = _plan_grid(x, lo, hi, cell_size, reach)
-    order, cell_start, xs = _cell_sort(x, lo3, h, nc3)
-    return lo3, h, nc3, order, cell_start, xs
+    order, cell_start, xt = _cell_sort(x, lo3, h, nc3)
+    return lo3, h, nc3, order, cell_start, xt
 
 
 def _lists(x, radius, half, want_rows):
@@ -400,9 +414,9 @@ def _lists(x, radius, half, want_rows):
     if n == 0:
         return np.zeros(1, np.int64), empty, empty
     h0 = radius / CELLS_PER_RADIUS
-    lo3, h, nc3, order, cell_start, xs = _sorted_grid(x, h0, radius)
+    lo3, h, nc3, order, cell_start, xt = _sorted_grid(x, h0, radius)
     reach = _reach(radius, lo3, nc3, h)
-    return _pairs_csr(xs, order, cell_start, lo3, h, nc3, reach, radius * radius, half, want_rows)
+    return _pairs_csr(xt, order, cell_start, lo3, h, nc3, reach, radius * radius, half, want_rows)
 
 
 def find_pairs(x, radius):

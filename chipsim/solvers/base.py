@@ -2,12 +2,14 @@
 
 A step of ``Simulation`` (kick-drift-kick leapfrog, Verlet 1967; velocity Verlet form):
 
-    v += a dt/2          (kick, free particles)
-    x += v dt            (drift; fixed particles move with their prescribed velocity)
+    solver.kick(dt/2)    v += a dt/2 (free particles)
+    solver.drift(dt)     x += v dt (fixed particles move with their prescribed velocity)
     solver.pre_step      (neighbours, links)
     solver.step          (forces -> a)
-    v += a dt/2          (kick)
-    solver.post_step     (next dt, fracture)
+    solver.kick(dt/2)    v += a dt/2
+    solver.post_step     (fracture, pair state)
+
+then ``dt`` for the next step from ``solver.stable_dt``.
 
 The solver knows nothing of Qt or files. Kernels are numba functions over plain arrays, each
 thread writing only its own particle.
@@ -91,6 +93,14 @@ class Solver:
         if self.free < state.n:
             self.notes.append(f"{state.n - self.free} fixed particles are not integrated")
         self.fixed_warned = False
+
+    def kick(self, state, dt_half: float) -> None:
+        """Half-step velocity update of the free particles (solvers with rotations extend it)."""
+        kick(state.v, state.a, state.fixed, dt_half)
+
+    def drift(self, state, dt: float) -> None:
+        """Full-step position update (fixed particles move with their prescribed velocity)."""
+        drift(state.x, state.v, dt)
 
     def pre_step(self, state) -> None:
         pass
