@@ -78,6 +78,9 @@ def run(sizes, repeat, outdir):
     warm = time.perf_counter() - t0
     print(f"JIT warm-up: {warm:.2f} s")
 
+    print(f"cubic lattice, interior neighbours within r: r = 1.95 s -> {lattice_neighbours(1.95)}, "
+          f"r = 2.05 s -> {lattice_neighbours(2.05)} (used); uniform random: "
+          f"r = (30 / (4/3 pi n))^(1/3) in a unit cube")
     rows = []
     header = (f"{'cloud':<8} {'n':>9} {'r/spacing':>9} {'nbrs':>6} {'pairs':>10} "
               f"{'find_pairs [s]':>14} {'cKDTree [s]':>12} {'speed-up':>9}")
@@ -145,7 +148,9 @@ def main(argv=None):
     sizes = [int(float(s)) for s in a.sizes.split(",") if s]
     import numba
 
-    print(f"numba threads: {numba.get_num_threads()}, cpu count: {os.cpu_count()}")
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
+    print(f"numba threads: {numba.get_num_threads()}, cpu count: {os.cpu_count()}, "
+          f"load average before: {load} (timings need an otherwise idle machine)")
     run(sizes, a.repeat, a.out)
 
 

@@ -91,6 +91,14 @@ def cmd_run(args) -> int:
 
     vtk = VTKSeries(out)
     saved = []
+    frames = None
+    frames_every = args.frames_every if args.frames_every is not None else \
+        spec["screenshotIntervall"]
+    if frames_every:
+        # offscreen frames (EGL or Xvfb); OpenGL is imported only here
+        from chipsim.render.offscreen import RunFrames, parse_size
+        frames = RunFrames(out / "frames", frames_every, sim, size=parse_size(args.frame_size),
+                           renderer=args.renderer, color_by=args.color_by)
 
     def save_outputs():
         path = out / f"state_{sim.steps:08d}.h5"
@@ -111,6 +119,8 @@ def cmd_run(args) -> int:
     def callback(s):
         if save_every and s.steps % save_every == 0:
             save_outputs()
+        if frames is not None:
+            frames.maybe(s)
         if s.steps % 50 == 0 or (until is not None and s.time + 0.5 * s.dt >= until):
             elapsed = time.perf_counter() - start_wall
             rate = (s.steps - start_step) / elapsed if elapsed > 0 else 0.0
@@ -124,6 +134,7 @@ def cmd_run(args) -> int:
         sim.run(until=until, steps=args.steps, callback=callback)
     finally:
         bar.close()
+        frames_line = frames.close() if frames is not None else None
     wall = time.perf_counter() - start_wall
     if not saved or saved[-1] != out / f"state_{sim.steps:08d}.h5":
         save_outputs()
@@ -154,6 +165,31 @@ def cmd_run(args) -> int:
           f"({st.n:,} particles)")
     print(f"outputs in {out.resolve()}: run.json, run.log, {len(saved)} state file(s) "
           f"(latest {saved[-1].name}), VTK series particles.pvd")
+    if frames_line:
+        print(f"frames: {frames_line}")
+    return 0
+
+
+def cmd_gui(args) -> int:
+    from chipsim.gui.main_window import run_gui      # Qt and OpenGL only here
+
+    return run_gui(project=args.project, steps=args.steps, screenshot=args.screenshot,
+                   renderer=args.renderer, color_by=args.color_by, size=args.size,
+                   whole_window=args.whole_window, plotter=args.plotter)
+
+
+def cmd_sweep(args) -> int:
+    from chipsim.batch import load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep)
+    out = Path(args.out or Path("out") / Path(args.sweep).stem)
+    outcome = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler,
+                        generate_only=args.generate_only, timeout=args.timeout,
+                        metric=args.metric)
+    if outcome.failed:
+        print(f"chipsim: {len(outcome.failed)} run(s) did not finish; run the sweep again to "
+              f"retry them", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -183,7 +219,43 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", metavar="STATE", help="continue from an HDF5 state file")
     p.add_argument("--force", action="store_true", help="run even if memory looks short")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no parameter log")
+    p.add_argument("--frames-every", type=int, metavar="N",
+                   help="render a PNG frame offscreen every N steps into OUT/frames, plus an "
+                        "mp4 if imageio-ffmpeg is installed (default screenshotIntervall)")
+    p.add_argument("--frame-size", default="1280x720", metavar="WxH", help="frame size in pixels")
+    p.add_argument("--renderer", choices=("auto", "modern", "legacy"), default="auto",
+                   help="frame renderer: GLSL sprites or OpenGL 1.4 points")
+    p.add_argument("--color-by", metavar="FIELD", help="colour frames by an attribute "
+                   "(material, speed, velocity, acceleration, force, density, pressure, ...)")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("gui", help="the desktop application (Qt window, OpenGL view)")
+    p.add_argument("project", nargs="?", help="project file to open")
+    p.add_argument("--steps", type=int, help="scripted: run N steps, then save --screenshot "
+                   "and exit")
+    p.add_argument("--screenshot", metavar="FILE", help="scripted: save a PNG and exit")
+    p.add_argument("--renderer", choices=("auto", "modern", "legacy"), default="auto",
+                   help="auto: GLSL sprites when the context has GL 2.1, else GL 1.4 points")
+    p.add_argument("--color-by", metavar="FIELD", help="attribute to colour by")
+    p.add_argument("--size", metavar="WxH", help="size of the render view in pixels")
+    p.add_argument("--whole-window", action="store_true",
+                   help="with --screenshot: capture the whole window, not only the view")
+    p.add_argument("--plotter", action="store_true", help="show the plotter panel")
+    p.set_defaults(func=cmd_gui)
+
+    p = sub.add_parser("sweep", help="run a parameter sweep (local Dask cluster or --scheduler)")
+    p.add_argument("sweep", help="sweep file (JSON): base project and the values to try")
+    p.add_argument("--out", help="output folder (default out/<sweep name>)")
+    p.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="submit to an existing Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--generate-only", action="store_true",
+                   help="write the runs' project files without running them")
+    p.add_argument("--timeout", type=float, help="wall-clock limit per run [s] "
+                   "(default: the sweep file's runTimeout, else 3600)")
+    p.add_argument("--metric", help="metric to plot (default: the sweep file's, else "
+                   "max_displacement)")
+    p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("docs", help="write the project-file reference (docs/project-files.md)")
     p.add_argument("--output", default="docs/project-files.md")

@@ -176,6 +176,13 @@ PARAMS: list[Param] = [
     Param("mcaPairModel", "enum", "", "seed",
           "\"seed\": raw pair tables; \"calibrated\": pair stiffness derived from E and nu.",
           "mca", choices=("seed", "calibrated"), new=True),
+    Param("mcaCollisions", "enum", "", "auto",
+          "Elastic-collision velocity correction of approaching pairs closer than their "
+          "contactedRadius (seed eqs. 3.68-3.70): \"on\" (when a pair comes into contact), "
+          "\"always\" (in every step of an overlap, as the seed; feeds the overlap energy into "
+          "the motion), \"off\", or \"auto\" (\"on\" for the seed pair model, \"off\" for the "
+          "calibrated one, whose springs resist compression).",
+          "mca", choices=("auto", "on", "always", "off"), new=True),
     # --- SPH (user guide 4.6) ---
     Param("smoothingLength", "float", "m", DERIVED,
           "Kernel support radius h. Default: 2 x the smallest sample distance (seed 4.6).",
@@ -189,6 +196,62 @@ PARAMS: list[Param] = [
     Param("sphSolidModel", "enum", "", "corotated",
           "Elastic solid formulation: \"seed\" (Solenthaler) or \"corotated\".", "sph",
           choices=("seed", "corotated", "updated-lagrangian"), new=True),
+    Param("sphKernel", "enum", "", "cubic",
+          "Smoothing kernel (support radius smoothingLength) for densities, gradients and "
+          "Laplacians: \"cubic\" B-spline (seed eq. 3.9), \"wendland\" C2, \"poly6\" (3.13), "
+          "\"spiky\" (3.14), or \"seed\": poly6 for densities and Laplacians, the spiky "
+          "gradient for forces (seed 6.5.1).", "sph",
+          choices=("cubic", "wendland", "poly6", "spiky", "seed"), new=True),
+    Param("densityMethod", "enum", "", "continuity",
+          "Fluid density: \"summation\" (seed eq. 3.16; fluid masses are scaled at the start "
+          "so the densest particle is at the rest density) or \"continuity\" (eq. 3.17, "
+          "integrated in time).", "sph", choices=("summation", "continuity"), new=True),
+    Param("equationOfState", "enum", "", "tait",
+          "Fluid pressure from density: \"tait\" p = c0^2 rho0 / 7 ((rho/rho0)^7 - 1) "
+          "(seed eq. 3.20, gamma = 7) or \"linear\" p = c0^2 (rho - rho0) (eq. 3.19).", "sph",
+          choices=("tait", "linear"), new=True),
+    Param("pressureSolver", "enum", "", "wcsph",
+          "\"wcsph\": weakly compressible SPH with the equation of state; \"pcisph\": "
+          "predictive-corrective incompressible SPH (seed 3.3.3).", "sph",
+          choices=("wcsph", "pcisph"), new=True),
+    Param("sphSoundSpeed", "float", "m/s", DERIVED,
+          "Reference speed of sound c0 of the fluids (weakly compressible SPH: about 10 x the "
+          "largest flow speed). Default: sqrt(K / rho) of each fluid, K its "
+          "viscosityStiffness (bulk modulus).", "sph", positive=True, new=True),
+    Param("clampNegativePressure", "bool", "", True,
+          "Fluids: negative pressures are set to zero (no tension at free surfaces).", "sph",
+          new=True),
+    Param("artificialViscosityAlpha", "float", "", 0.1,
+          "Monaghan (1992) artificial viscosity alpha (linear term, c the signal speed); acts "
+          "between fluid particles, fluid and boundary particles, and bonded solid "
+          "particles. 0: off.", "sph", minimum=0.0, new=True),
+    Param("artificialViscosityBeta", "float", "", 0.0,
+          "Monaghan artificial viscosity beta (quadratic term). 0: off.", "sph", minimum=0.0,
+          new=True),
+    Param("viscosityLaplacian", "enum", "", "brookshaw",
+          "Laplacian in the physical viscosity (seed eq. 3.22, viscosityTable): "
+          "\"brookshaw\" -2 (dW/dr)/r (Brookshaw 1985; always dissipative) or \"kernel\" the "
+          "kernel's own Laplacian, as the seed wrote it (negative near r = 0).", "sph",
+          choices=("brookshaw", "kernel"), new=True),
+    Param("hourglassControl", "float", "", 0.1,
+          "Solids: stiffness, relative to the shear modulus, of a potential on the "
+          "non-affine part of the motion of each particle's reference neighbours; it removes "
+          "the zero-energy (hourglass) modes of total-Lagrangian SPH and vanishes for any "
+          "affine deformation and rigid motion. 0: off.", "sph", minimum=0.0, new=True),
+    Param("contactStiffness", "float", "", 1.0,
+          "Solids: penalty contact between particles of different bodies (and with fixed "
+          "particles) at closer than the sum of their radii; stiffness k = this x E s^(d-2) "
+          "(E the smaller Young's modulus, s the mean sample distance).", "sph",
+          positive=True, new=True),
+    Param("contactDamping", "float", "", 0.0,
+          "Solids: damping ratio of the penalty contact (0: elastic contact, 1: critical).",
+          "sph", minimum=0.0, maximum=1.0, new=True),
+    Param("pcisphMaxIterations", "int", "", 50,
+          "PCISPH: most pressure-correction iterations per step (seed 3.3.3).", "sph",
+          minimum=1, new=True),
+    Param("pcisphDensityError", "float", "", 0.01,
+          "PCISPH: iterate until the largest density error is below this fraction of the "
+          "rest density (eta, seed 3.3.3).", "sph", positive=True, new=True),
     _mat_table("gammaTable", "", "Unused.", section="sph",
                deprecated="gammaTable is deprecated (user guide 4.6) and ignored"),
 ]

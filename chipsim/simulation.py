@@ -27,11 +27,12 @@ FINITE_CHECK_EVERY = 100
 class Simulation:
     """A scene in time: ``state`` (arrays), ``solver``, ``spec`` (the validated project)."""
 
-    def __init__(self, spec: ProjectSpec, state, bodies=None, resume: bool = False):
+    def __init__(self, spec: ProjectSpec, state, bodies=None, resume: bool = False,
+                 solver: str | None = None):
         self.spec = spec
         self.state = state
         self.bodies = bodies or []
-        cls, note = solver_for(spec)
+        self.solver_name, cls, note = solver_for(spec, solver)
         self.solver = cls()
         self.solver.init(state, spec, resume=resume)
         self.notes = ([note] if note else []) + list(self.solver.notes) + list(spec.warnings)
@@ -44,18 +45,22 @@ class Simulation:
     # --- construction -------------------------------------------------------------------------
 
     @classmethod
-    def from_spec(cls, spec: ProjectSpec, force: bool = False) -> "Simulation":
+    def from_spec(cls, spec: ProjectSpec, force: bool = False,
+                  solver: str | None = None) -> "Simulation":
+        """Build the scene and its solver. ``solver`` picks a registered solver by name
+        (default: the one of the sceneType's method, e.g. "MCA")."""
         from chipsim.generator.scenes import build_scene
         scene = build_scene(spec, force=force)
-        return cls(spec, scene.state, bodies=scene.bodies)
+        return cls(spec, scene.state, bodies=scene.bodies, solver=solver)
 
     @classmethod
-    def from_file(cls, path, force: bool = False) -> "Simulation":
-        return cls.from_spec(load_project(path), force=force)
+    def from_file(cls, path, force: bool = False, solver: str | None = None) -> "Simulation":
+        return cls.from_spec(load_project(path), force=force, solver=solver)
 
     @classmethod
-    def from_dict(cls, data: dict, source: str | None = None, force: bool = False) -> "Simulation":
-        return cls.from_spec(parse_project(data, source=source), force=force)
+    def from_dict(cls, data: dict, source: str | None = None, force: bool = False,
+                  solver: str | None = None) -> "Simulation":
+        return cls.from_spec(parse_project(data, source=source), force=force, solver=solver)
 
     # --- properties ---------------------------------------------------------------------------
 
@@ -143,7 +148,7 @@ class Simulation:
     def save(self, path) -> Path:
         """Write the full state (arrays, pair state, time, step, dt, project) atomically."""
         from chipsim.io.hdf5_state import save_state
-        meta = {"solver": self.solver.name, "chipsim_version": __version__}
+        meta = {"solver": self.solver_name, "chipsim_version": __version__}
         save_state(path, self.state, self.spec.to_dict(), meta)
         return Path(path)
 
@@ -151,6 +156,6 @@ class Simulation:
     def load(cls, path) -> "Simulation":
         """Resume from a state file; continuing gives the same arrays as an unbroken run."""
         from chipsim.io.hdf5_state import load_state
-        state, spec_dict, _meta = load_state(path)
+        state, spec_dict, meta = load_state(path)
         spec = parse_project(spec_dict, source=str(path))
-        return cls(spec, state, resume=True)
+        return cls(spec, state, resume=True, solver=meta.get("solver"))

@@ -5,16 +5,16 @@ Vessels, floors and walls made of boundary particles are a single layer of latti
 estimates by principal component analysis of its neighbourhood: the scatter (covariance) matrix
 of the neighbour positions is flat across the surface and thin along it, so its eigenvector of
 the smallest eigenvalue is the normal (``estimate_normals``). This runs once at scene set-up,
-so it uses ``scipy.spatial.cKDTree`` and stacked ``numpy.linalg.eigh`` instead of a kernel.
+so it uses the project's pair search and stacked ``numpy.linalg.eigh`` instead of a kernel.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from chipsim.generator.geometry import Shape, Shell
 from chipsim.generator.sampling import sample
+from chipsim.neighbors import find_pairs
 
 __all__ = ["estimate_normals", "surface_particles"]
 
@@ -54,8 +54,7 @@ def estimate_normals(x, radius: float, inside_hint=None) -> np.ndarray:
     if n == 0:
         return np.empty((0, d))
 
-    pairs = cKDTree(x).query_pairs(radius, output_type="ndarray")
-    a, b = pairs[:, 0], pairs[:, 1]
+    a, b = find_pairs(x, radius)
     dx = x[b] - x[a]  # offsets relative to the particle: translation-exact sums
     count = 1.0 + np.bincount(a, minlength=n) + np.bincount(b, minlength=n)
     s1 = np.empty((n, d))

@@ -131,6 +131,8 @@ class VerletList:
         bad, m2 = _max_displacement2(x, self.x_ref)
         if bad >= 0:
             _raise_non_finite(x, int(bad))
+        if m2 == 0.0:
+            return False            # nothing moved: the lists are exact, whatever the skin
         # a few ulp of slack, so rounding in |x - x_ref| never lets a true neighbour slip out
         limit = 0.5 * self.skin - 8.0 * np.finfo(np.float64).eps * self.cutoff
         return limit <= 0.0 or m2 > limit * limit

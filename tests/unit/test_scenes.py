@@ -11,14 +11,17 @@ from chipsim.project import load_project, parse_project
 
 
 def test_seed_cube_and_floor_counts():
-    scene = build_scene(load_project("projects/mca_cube_rest.json"))
+    spec = load_project("projects/mca_cube_rest.json")
+    scene = build_scene(spec)
     counts = {b.name: b.count for b in scene.bodies}
     assert counts == {"block": 1000, "floor": 3380}        # seed 7.1.1: 1000 + 3380
     st = scene.state
     assert st.fixed[st.body == 1].all() and not st.fixed[st.body == 0].any()
-    # the block rests on the floor: gap between the layers equals r_block + r_floor
-    gap = st.x[st.body == 0, 1].min() - st.x[st.body == 1, 1].max()
-    assert gap == pytest.approx(0.00075 + 0.0005)
+    # lattices start half a spacing inside the faces: bottom block layer at the block's bottom
+    # face + 0.75 mm, top floor layer 0.5 mm below y = 0
+    bottom_face = spec["blockPosition"][1] - 0.0075
+    assert st.x[st.body == 0, 1].min() == pytest.approx(bottom_face + 0.00075)
+    assert st.x[st.body == 1, 1].max() == pytest.approx(-0.0005)
     # masses: density * cell volume
     assert st.m[st.body == 0] == pytest.approx(7850 * 0.0015 ** 3)
 

@@ -17,7 +17,7 @@ def falling_block(mode="auto", **extra):
          "sampleDistanceTable": [{"material": "Steel", "value": 0.001},
                                  {"material": "Floor", "value": 0.001}]}
     d.update(extra)
-    return Simulation.from_dict(d)
+    return Simulation.from_dict(d, solver="gravity")
 
 
 def test_free_fall_is_exact_for_leapfrog():
@@ -52,7 +52,7 @@ def test_initial_velocity_and_moving_fixed_particles():
         "toolDimensions": [0.003, 0.003, 0.004], "cuttingEdgeCenter": [0.002, 0.003, 0.0],
         "feedRate": [-2.0, 0.0, 0.0],
         "sampleDistanceTable": [{"material": "Steel", "value": 0.001},
-                                {"material": "Tool", "value": 0.001}]})
+                                {"material": "Tool", "value": 0.001}]}, solver="gravity")
     tool = next(b for b in sim.bodies if b.role == "tool")
     sl = slice(tool.start, tool.start + tool.count)
     x0 = sim.state.x[sl].copy()
@@ -91,7 +91,7 @@ def test_save_load_continue_is_bit_identical(tmp_path):
     path = a.save(tmp_path / "s.h5")
     a.run(steps=53)
     b = Simulation.load(path)
-    assert b.steps == 37
+    assert b.steps == 37 and b.solver_name == "gravity"
     b.run(steps=53)
     for name in ("x", "v", "a", "m", "rho", "fixed", "material", "id"):
         assert np.array_equal(getattr(a.state, name), getattr(b.state, name)), name

@@ -1,0 +1,107 @@
+"""What a sweep run measures, and when it counts as unstable.
+
+Displacement: ``u_i = |x_i - x0_i|`` [m] for the free (not fixed) particles; a run reports the
+largest at the end (``max_displacement``) and the largest seen at any sample (``peak``).
+
+Force on the tool [N]: ``solver.tool_force(state)`` where a solver provides it (a rigid tool
+modelled as a surface); otherwise ``F = sum_i m_i a_i`` over the particles of the body whose
+role is ``tool`` (the force the solver puts on them; zero where nothing touches the tool, and
+zero with the gravity-only stand-in solver, which has no particle interaction). Scenes without
+a tool report none.
+
+Stability. A run is unstable when a position becomes non-finite (``SimulationError`` from the
+step loop) or its total energy grows beyond ``limit`` times its energy scale:
+
+    (E(t) - E(0)) / E_s > limit,      E_s = sum_c |E_c(0)| + M (g H + v_ref^2 / 2)
+
+with ``E_c(0)`` the initial energy components (kinetic, gravitational, elastic, ...; the
+solver's ``energy``), ``M`` the free mass [kg], ``g`` the largest gravity of a material
+[m/s^2], ``H`` the height (y extent) of the scene [m] and ``v_ref`` the largest initial speed of
+any particle, a moving tool included [m/s]. ``E_s`` is the energy the scene can release or be
+given by its prescribed motions at that scale; it is at least ``M (1 mm/s)^2 / 2`` so that a
+scene at rest without gravity still has a finite scale. A conservative scheme keeps
+``E(t) - E(0)`` near zero (leapfrog; Verlet 1967), dissipation makes it negative; a numerical
+blow-up grows it by orders of magnitude within a few hundred steps, so the default
+``limit = 10`` separates the two with a wide margin. Physical energy input beyond 10 E_s (a
+tool doing much work that the solver keeps as elastic energy) needs a larger
+``energyGrowthLimit`` in the sweep file.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: the smallest energy scale: free mass moving at this speed [m/s]
+MIN_SPEED_SCALE = 1e-3
+
+
+def displacement(state) -> float:
+    """max_i |x_i - x0_i| over free particles [m]; inf if any position is not finite."""
+    free = ~state.fixed
+    if not free.any():
+        return 0.0
+    u = state.x[free] - state.x0[free]
+    if not np.isfinite(u).all():
+        return math.inf
+    return float(np.sqrt(np.max(np.sum(u * u, axis=1))))
+
+
+def tool_particles(bodies, state) -> np.ndarray | None:
+    """Boolean mask of the particles of the tool body, or None when the scene has no tool."""
+    idx = [k for k, b in enumerate(bodies) if getattr(b, "role", "") == "tool"]
+    if not idx:
+        return None
+    return np.isin(state.body, np.asarray(idx, dtype=state.body.dtype))
+
+
+def tool_force(solver, state, mask) -> tuple[list[float] | None, str]:
+    """Force on the tool [N] as 3 components, and where it comes from."""
+    if hasattr(solver, "tool_force"):
+        f = np.asarray(solver.tool_force(state), dtype=np.float64).ravel()
+        return _three(f), f"{type(solver).__name__}.tool_force"
+    if mask is None:
+        return None, "no tool in the scene"
+    f = np.sum(state.m[mask, None] * state.a[mask], axis=0)
+    return _three(f), "sum of m a over the tool particles"
+
+
+def _three(f) -> list[float]:
+    out = [float(c) for c in f[:3]]
+    return out + [0.0] * (3 - len(out))
+
+
+def energy_scale(energy0: dict, state, gravity_max: float) -> float:
+    """E_s [J] of the module docstring."""
+    comps = sum(abs(float(v)) for k, v in energy0.items() if k != "total" and math.isfinite(v))
+    free = ~state.fixed
+    mass = float(state.m[free].sum())
+    if state.n:
+        height = float(np.ptp(state.x[:, 1]))
+        v_ref = float(np.sqrt(np.max(np.sum(state.v * state.v, axis=1))))
+    else:
+        height = v_ref = 0.0
+    scale = comps + mass * (abs(gravity_max) * height + 0.5 * v_ref * v_ref)
+    return max(scale, 0.5 * mass * MIN_SPEED_SCALE ** 2, np.finfo(float).tiny)
+
+
+def energy_growth(energy: dict, energy0: dict, scale: float) -> float:
+    """(E(t) - E(0)) / E_s; inf when the energy is not finite."""
+    e, e0 = float(energy["total"]), float(energy0["total"])
+    if not (math.isfinite(e) and math.isfinite(e0)):
+        return math.inf
+    return (e - e0) / scale
+
+
+def finite_or_none(value):
+    """JSON-safe: non-finite floats become None (result.json stays strict JSON), recursively."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_none(v) for v in value]
+    if isinstance(value, np.generic):
+        return finite_or_none(value.item())
+    return value

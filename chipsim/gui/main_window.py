@@ -1,0 +1,740 @@
+"""The ChipSim main window (seed 5.2 and user guide 3): open a project, start/stop/step/reset,
+watch the particles, colour them by a physical quantity, export pictures and state.
+
+Layout as in the seed: the visualisation controls at the top left, export below them, the
+simulation controls at the bottom left; the render view in the centre with the plotter above it
+(hidden until "show plotter" is checked); simulated time, step, particle count, compute time
+per step and frames per second always visible in the status bar.
+
+The window only knows the Simulation API through its worker thread and Snapshots
+(DESIGN.md): commands go to :class:`~chipsim.gui.worker.SimulationWorker` as queued signals,
+snapshots come back by signal. Errors (a broken project file, a blown-up run) are shown in a
+dialog with the reader's message; the window stays usable.
+
+``run_gui`` is the entry point of ``chipsim gui``; with ``steps``/``screenshot`` it runs N steps,
+saves a screenshot and exits (scriptable, used by the tests and the README pictures).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from PySide6.QtCore import QSettings, Qt, QTimer, Signal, Slot
+from PySide6.QtGui import QAction, QKeySequence
+from PySide6.QtWidgets import (
+    QApplication, QCheckBox, QComboBox, QDockWidget, QDoubleSpinBox, QFileDialog, QFormLayout,
+    QGroupBox, QHBoxLayout, QLabel, QMainWindow, QMessageBox, QPushButton, QSlider, QSpinBox,
+    QSplitter, QVBoxLayout, QWidget,
+)
+
+from chipsim.gui.gl_widget import GLView
+from chipsim.gui.plotter import Plotter
+from chipsim.gui.worker import WorkerThread
+from chipsim.render import colormap as cm
+
+MAX_RECENT = 8
+#: after a snapshot is drawn, wait this many times the drawing time before taking the next one
+PAINT_REST = 1.0
+#: take the next snapshot after this long even if nothing was drawn (hidden view) [ms]
+FALLBACK_RELEASE_MS = 1000
+AXES = ("x", "y", "z")
+
+
+class MainWindow(QMainWindow):
+    """Main window. Signals for tests and scripts (all emitted in the GUI thread):
+    ``project_loaded(info)``, ``snapshot_shown(snapshot)``, ``error_shown(title, message)``,
+    ``state_saved(path)``, ``steps_finished(step)``."""
+
+    # commands to the worker (queued: the worker lives in its own thread)
+    _cmd_load = Signal(object)
+    _cmd_load_state = Signal(str)
+    _cmd_reset = Signal()
+    _cmd_start = Signal()
+    _cmd_step = Signal()
+    _cmd_run_steps = Signal(int)
+    _cmd_save = Signal(str)
+    _cmd_frame_every = Signal(int)
+
+    project_loaded = Signal(object)
+    snapshot_shown = Signal(object)
+    error_shown = Signal(str, str)
+    state_saved = Signal(str)
+    steps_finished = Signal(int)
+
+    def __init__(self, renderer: str = "auto", settings: QSettings | None = None,
+                 batch_seconds: float = 0.05, interactive_errors: bool = True):
+        super().__init__()
+        self.setWindowTitle("ChipSim")
+        self.qsettings = settings if settings is not None else QSettings("ChipSim", "chipsim")
+        self.interactive_errors = interactive_errors
+        self.snapshot = None
+        self.info = None
+        self.project_path = None
+        self.error_dialog = None
+        self.errors: list[tuple[str, str]] = []
+        self.frames = None
+        self.frame_folder = None
+        self._last_stats = {}
+        self._running = False
+
+        self.view = GLView(renderer)
+        self.plotter = Plotter()
+        self.plotter.hide()
+        split = QSplitter(Qt.Orientation.Vertical)
+        split.addWidget(self.plotter)
+        split.addWidget(self.view)
+        split.setStretchFactor(0, 1)
+        split.setStretchFactor(1, 3)
+        self.setCentralWidget(split)
+
+        self._build_actions()
+        self._build_controls()
+        self._build_status()
+
+        self.worker_thread = WorkerThread(batch_seconds)
+        w = self.worker = self.worker_thread.worker
+        self._cmd_load.connect(w.load_project)
+        self._cmd_load_state.connect(w.load_state)
+        self._cmd_reset.connect(w.reset)
+        self._cmd_start.connect(w.start)
+        self._cmd_step.connect(w.step_once)
+        self._cmd_run_steps.connect(w.run_steps)
+        self._cmd_save.connect(w.save_state)
+        self._cmd_frame_every.connect(w.set_frame_every)
+        w.loaded.connect(self._on_loaded)
+        w.snapshot_ready.connect(self._on_snapshot)
+        w.failed.connect(self.show_error)
+        w.running_changed.connect(self._on_running)
+        w.steps_done.connect(self._on_steps_done)
+        w.saved.connect(self._on_saved)
+        self.view.renderer_changed.connect(self._on_renderer)
+        self.view.frame_drawn.connect(self._on_frame_drawn)
+        self._awaiting_paint = False
+        self.view.render_failed.connect(lambda msg: self.show_error("Renderer", msg))
+        self._fps_timer = QTimer(self)
+        self._fps_timer.timeout.connect(self._update_fps)
+        self._fps_timer.start(500)
+        self._update_enabled()
+        self.resize(1280, 860)
+
+    # --- construction -------------------------------------------------------------------------
+
+    def _action(self, text, slot, shortcut=None, tip=None) -> QAction:
+        a = QAction(text, self)
+        if shortcut:
+            a.setShortcut(QKeySequence(shortcut))
+        if tip:
+            a.setToolTip(tip)
+        a.triggered.connect(slot)
+        return a
+
+    def _build_actions(self) -> None:
+        self.act_open = self._action("&Open project...", self.open_project_dialog, "Ctrl+O")
+        self.act_reset = self._action("&Reset (reload project)", self.reset, "Ctrl+R")
+        self.act_save = self._action("&Save state...", self.save_state_dialog, "Ctrl+S")
+        self.act_load = self._action("&Load state...", self.load_state_dialog, "Ctrl+L")
+        self.act_shot = self._action("Screens&hot...", self.screenshot_dialog, "F12")
+        self.act_plot_csv = self._action("Export plot &data (CSV)...", self.plot_csv_dialog)
+        self.act_quit = self._action("&Quit", self.close, "Ctrl+Q")
+        self.act_start = self._action("Start", self.toggle_running, "F5")
+        self.act_step = self._action("Step", self.step_once, "F6")
+        menu = self.menuBar().addMenu("&File")
+        menu.addAction(self.act_open)
+        self.recent_menu = menu.addMenu("Open &recent")
+        menu.addAction(self.act_reset)
+        menu.addSeparator()
+        menu.addAction(self.act_save)
+        menu.addAction(self.act_load)
+        menu.addSeparator()
+        menu.addAction(self.act_shot)
+        menu.addAction(self.act_plot_csv)
+        menu.addSeparator()
+        menu.addAction(self.act_quit)
+        sim_menu = self.menuBar().addMenu("&Simulation")
+        sim_menu.addAction(self.act_start)
+        sim_menu.addAction(self.act_step)
+        bar = self.addToolBar("main")
+        bar.setObjectName("main-toolbar")
+        for a in (self.act_open, self.act_start, self.act_step, self.act_reset, self.act_save,
+                  self.act_load, self.act_shot):
+            bar.addAction(a)
+        self._refresh_recent()
+
+    def _build_controls(self) -> None:
+        panel = QWidget()
+        col = QVBoxLayout(panel)
+
+        # visualisation (user guide 3.2)
+        vis = QGroupBox("Visualization")
+        form = QFormLayout(vis)
+        self.attribute_box = QComboBox()
+        self.attribute_box.addItem("material")
+        self.attribute_box.currentTextChanged.connect(self._on_attribute)
+        form.addRow("Attribute", self.attribute_box)
+        self.colormap_box = QComboBox()
+        self.colormap_box.addItems(list(cm.COLORMAPS) + [cm.COMPONENTS])
+        self.colormap_box.currentTextChanged.connect(
+            lambda name: self.view.update_settings(colormap=name))
+        form.addRow("Colour map", self.colormap_box)
+        self.global_range = QCheckBox("global min/max")
+        self.global_range.toggled.connect(self._on_range_mode)
+        form.addRow("", self.global_range)
+        self.vector_field = QCheckBox("vector field")
+        self.vector_field.toggled.connect(lambda on: self.view.update_settings(vector_field=on))
+        form.addRow("", self.vector_field)
+        self.flat = QCheckBox("flat shading (exact colours)")
+        self.flat.toggled.connect(
+            lambda on: self.view.update_settings(shading="flat" if on else "lit"))
+        form.addRow("", self.flat)
+        self.free_camera = QCheckBox("free camera")
+        self.free_camera.toggled.connect(self._on_free_camera)
+        form.addRow("", self.free_camera)
+        self.show_plotter = QCheckBox("show plotter")
+        self.show_plotter.toggled.connect(self.plotter.setVisible)
+        form.addRow("", self.show_plotter)
+        self.cull = QCheckBox("hide buried particles (faster)")
+        self.cull.setChecked(True)
+        self.cull.setToolTip("skip particles inside a solid in scenes of 20,000 particles "
+                             "or more; they are drawn again in a clipping slab")
+        self.cull.toggled.connect(lambda on: self.view.update_settings(cull_hidden=on))
+        form.addRow("", self.cull)
+        self.rings = QCheckBox("smoothing-length spheres")
+        self.rings.toggled.connect(lambda on: self.view.update_settings(smoothing_spheres=on))
+        form.addRow("", self.rings)
+        self.grid = QCheckBox("neighbour-grid cells")
+        self.grid.toggled.connect(lambda on: self.view.update_settings(grid_cells=on))
+        form.addRow("", self.grid)
+        clip_row = QHBoxLayout()
+        self.clip = QCheckBox("one layer")
+        self.clip.toggled.connect(self._on_clip)
+        self.clip_axis = QComboBox()
+        self.clip_axis.addItems(AXES)
+        self.clip_axis.setCurrentIndex(2)
+        self.clip_axis.currentIndexChanged.connect(self._on_clip)
+        clip_row.addWidget(self.clip)
+        clip_row.addWidget(self.clip_axis)
+        form.addRow("Clip slab", clip_row)
+        self.clip_pos = QSlider(Qt.Orientation.Horizontal)
+        self.clip_pos.setRange(0, 1000)
+        self.clip_pos.setValue(500)
+        self.clip_pos.valueChanged.connect(self._on_clip)
+        form.addRow("slab position", self.clip_pos)
+        self.clip_layers = QDoubleSpinBox()
+        self.clip_layers.setRange(0.5, 1000.0)
+        self.clip_layers.setValue(1.0)
+        self.clip_layers.setSuffix(" diameters")
+        self.clip_layers.valueChanged.connect(self._on_clip)
+        form.addRow("slab thickness", self.clip_layers)
+        self.luma = QSlider(Qt.Orientation.Horizontal)
+        self.luma.setRange(30, 300)            # gamma x 100
+        self.luma.setValue(100)
+        self.luma.valueChanged.connect(lambda v: self.view.update_settings(gamma=v / 100.0))
+        form.addRow("Luma correction", self.luma)
+        self.renderer_box = QComboBox()
+        self.renderer_box.addItems(["modern", "legacy"])
+        self.renderer_box.activated.connect(
+            lambda _i: self.set_renderer(self.renderer_box.currentText()))
+        form.addRow("Renderer", self.renderer_box)
+        col.addWidget(vis)
+
+        # export (user guide 3.3)
+        exp = QGroupBox("Export")
+        eform = QFormLayout(exp)
+        frow = QHBoxLayout()
+        self.frames_box = QCheckBox("Frames every")
+        self.frames_box.toggled.connect(self._on_frames)
+        self.frames_every = QSpinBox()
+        self.frames_every.setRange(1, 10_000_000)
+        self.frames_every.setValue(100)
+        self.frames_every.setSuffix(" steps")
+        self.frames_every.valueChanged.connect(self._on_frames)
+        frow.addWidget(self.frames_box)
+        frow.addWidget(self.frames_every)
+        eform.addRow(frow)
+        self.shot_button = QPushButton("Screenshot")
+        self.shot_button.clicked.connect(self.screenshot_dialog)
+        eform.addRow(self.shot_button)
+        col.addWidget(exp)
+
+        # simulation (user guide 3.1)
+        sim = QGroupBox("Simulation")
+        srow = QHBoxLayout(sim)
+        self.start_button = QPushButton("Start")
+        self.start_button.clicked.connect(self.toggle_running)
+        self.step_button = QPushButton("Step")
+        self.step_button.clicked.connect(self.step_once)
+        self.reset_button = QPushButton("Reset")
+        self.reset_button.clicked.connect(self.reset)
+        for b in (self.start_button, self.step_button, self.reset_button):
+            srow.addWidget(b)
+        col.addStretch(1)
+        col.addWidget(sim)
+
+        dock = QDockWidget("Controls", self)
+        dock.setObjectName("controls")
+        dock.setFeatures(QDockWidget.DockWidgetFeature.DockWidgetMovable)
+        dock.setWidget(panel)
+        self.addDockWidget(Qt.DockWidgetArea.LeftDockWidgetArea, dock)
+
+    def _build_status(self) -> None:
+        bar = self.statusBar()
+        self.time_label = QLabel("t = 0 s")
+        self.step_label = QLabel("step 0")
+        self.count_label = QLabel("0 particles")
+        self.compute_label = QLabel("- ms/step")
+        self.fps_label = QLabel("0 fps")
+        self.renderer_label = QLabel("")
+        for lab in (self.time_label, self.step_label, self.count_label, self.compute_label,
+                    self.fps_label, self.renderer_label):
+            lab.setMinimumWidth(90)
+            bar.addPermanentWidget(lab)
+
+    # --- commands -----------------------------------------------------------------------------
+
+    def open_project(self, source) -> None:
+        """Open a project file (path) or a project dict in the worker; errors go to the dialog."""
+        self.stop()
+        self._close_frames()
+        if not isinstance(source, dict):
+            source = str(source)
+            self.project_path = source
+        self.statusBar().showMessage(f"loading {source if isinstance(source, str) else 'project'}")
+        self._cmd_load.emit(source)
+
+    def open_project_dialog(self) -> None:
+        start = str(Path(self.project_path).parent) if self.project_path else "projects"
+        path, _ = QFileDialog.getOpenFileName(self, "Open project", start,
+                                              "Project files (*.json);;All files (*)")
+        if path:
+            self.open_project(path)
+
+    def toggle_running(self) -> None:
+        if self._running:
+            self.stop()
+        else:
+            self.start()
+
+    def start(self) -> None:
+        if self.info is None:
+            return
+        self._cmd_start.emit()
+
+    def stop(self) -> None:
+        """Stop stepping: takes effect after the current step (at the latest the batch)."""
+        self.worker.request_stop()
+
+    def step_once(self) -> None:
+        if self.info is not None and not self._running:
+            self._cmd_step.emit()
+
+    def run_steps(self, n: int) -> None:
+        self._cmd_run_steps.emit(int(n))
+
+    def reset(self) -> None:
+        """Reload the project file (user guide 3.1)."""
+        self.stop()
+        self._close_frames()
+        self._cmd_reset.emit()
+
+    def save_state(self, path) -> None:
+        """Save the full state (HDF5) from the worker thread; emits ``state_saved``."""
+        self._cmd_save.emit(str(path))
+
+    def save_state_dialog(self) -> None:
+        path, _ = QFileDialog.getSaveFileName(self, "Save state", self._default_out("state.h5"),
+                                              "ChipSim state (*.h5)")
+        if path:
+            self.save_state(path)
+
+    def load_state(self, path) -> None:
+        self.stop()
+        self._close_frames()
+        self._cmd_load_state.emit(str(path))
+
+    def load_state_dialog(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self, "Load state", self._default_out(""),
+                                              "ChipSim state (*.h5);;All files (*)")
+        if path:
+            self.load_state(path)
+
+    def save_screenshot(self, path) -> Path:
+        """Render the current view (with legend) and save it as PNG."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        image = self.view.grab_image()
+        if not image.save(str(path), "PNG"):
+            raise OSError(f"{path}: could not write the screenshot")
+        self.statusBar().showMessage(f"screenshot {path}", 5000)
+        return path
+
+    def screenshot_dialog(self) -> None:
+        name = f"screenshot_{self.snapshot.step:08d}.png" if self.snapshot else "screenshot.png"
+        path, _ = QFileDialog.getSaveFileName(self, "Screenshot", self._default_out(name),
+                                              "PNG image (*.png)")
+        if path:
+            try:
+                self.save_screenshot(path)
+            except OSError as err:
+                self.show_error("Screenshot", str(err))
+
+    def plot_csv_dialog(self) -> None:
+        path, _ = QFileDialog.getSaveFileName(self, "Plot data", self._default_out("plot.csv"),
+                                              "CSV (*.csv)")
+        if path:
+            self.plotter.to_csv(path)
+
+    def set_attribute(self, name: str) -> None:
+        """Colour by ``name`` (must be one of the available attributes)."""
+        if self.attribute_box.findText(name) < 0:
+            raise ValueError(name)
+        self.attribute_box.setCurrentText(name)
+
+    def set_renderer(self, kind: str) -> None:
+        self.view.set_renderer(kind)
+        self.renderer_box.setCurrentText(self.view.renderer_name)
+
+    def set_frames(self, every: int, folder=None) -> None:
+        """Export a frame every ``every`` steps (0: off) into ``folder`` (default
+        out/<project>/frames): numbered PNGs, and an mp4 per run when imageio-ffmpeg is there."""
+        if folder is not None and Path(folder) != self.frame_folder:
+            self.frame_folder = Path(folder)
+            self._close_frames()
+        self.frames_every.setValue(max(int(every), 1))
+        self.frames_box.setChecked(every > 0)
+        self._on_frames()
+
+    def _default_out(self, name: str) -> str:
+        stem = Path(self.project_path).stem if self.project_path else "chipsim"
+        folder = Path("out") / stem
+        return str(folder / name) if name else str(folder)
+
+    # --- worker events ------------------------------------------------------------------------
+
+    @Slot(object, object)
+    def _on_loaded(self, info, snapshot) -> None:
+        self.info = info
+        self.plotter.clear()
+        self.view.reset_ranges()
+        if info["kind"] == "project" and info["source"]:
+            self._add_recent(info["source"])
+        title = Path(info["source"]).name if info["source"] else (
+            "project" if info["kind"] == "project" else "state")
+        self.setWindowTitle(f"ChipSim - {title} ({info['method']}, {info['dim']}D, "
+                            f"solver {info['solver']})")
+        self._show(snapshot, refit=True)
+        self._set_attributes(snapshot)
+        for note in info["notes"]:
+            self.statusBar().showMessage(note, 8000)
+        self._update_enabled()
+        self.worker.snapshot_consumed()
+        self.project_loaded.emit(info)
+
+    @Slot(object, object)
+    def _on_snapshot(self, snapshot, stats) -> None:
+        self._last_stats = stats
+        if stats.get("frame") and self.frames is not None:
+            self._write_frame(snapshot)
+        self._show(snapshot)
+        # the next snapshot is asked for once this one is drawn, after a rest as long as the
+        # drawing took (the GUI thread spends at most half its time painting); a hidden view
+        # paints nothing, so a fallback timer asks anyway
+        self._awaiting_paint = True
+        QTimer.singleShot(FALLBACK_RELEASE_MS, self.worker.snapshot_consumed)
+
+    def _on_frame_drawn(self, ms: float) -> None:
+        if self._awaiting_paint:
+            self._awaiting_paint = False
+            QTimer.singleShot(int(min(PAINT_REST * ms, FALLBACK_RELEASE_MS)),
+                              self.worker.snapshot_consumed)
+
+    def _show(self, snapshot, refit: bool = False) -> None:
+        self.snapshot = snapshot
+        self.view.set_snapshot(snapshot, refit=refit)
+        self.plotter.add(snapshot)
+        self.time_label.setText(f"t = {snapshot.time:.6g} s")
+        self.step_label.setText(f"step {snapshot.step:,}")
+        self.count_label.setText(f"{snapshot.n:,} particles")
+        sec = self._last_stats.get("step_seconds")
+        if sec:
+            self.compute_label.setText(f"{1e3 * sec:.3g} ms/step")
+        if set(snapshot.attributes()) != set(self._attribute_items()):
+            self._set_attributes(snapshot)
+        self.snapshot_shown.emit(snapshot)
+
+    @Slot(bool)
+    def _on_running(self, running: bool) -> None:
+        self._running = running
+        self.start_button.setText("Stop" if running else "Start")
+        self.act_start.setText("Stop" if running else "Start")
+        if not running:
+            self._flush_frames()
+        self._update_enabled()
+
+    @Slot(int)
+    def _on_steps_done(self, step: int) -> None:
+        self.steps_finished.emit(step)
+
+    @Slot(str)
+    def _on_saved(self, path: str) -> None:
+        self.statusBar().showMessage(f"saved {path}", 5000)
+        self.state_saved.emit(path)
+
+    def _on_renderer(self, name: str, note: str) -> None:
+        self.renderer_label.setText(f"{name} renderer")
+        self.renderer_box.setCurrentText(name)
+        if note:
+            self.statusBar().showMessage(note, 8000)
+
+    @Slot(str, str)
+    def show_error(self, title: str, message: str) -> None:
+        """Show an error in a (non-blocking) dialog; the window stays usable."""
+        self.errors.append((title, message))
+        if self.interactive_errors:
+            box = QMessageBox(QMessageBox.Icon.Critical, title, message,
+                              QMessageBox.StandardButton.Ok, self)
+            box.setWindowModality(Qt.WindowModality.WindowModal)
+            box.open()
+            self.error_dialog = box
+        else:
+            print(f"chipsim: error: {message}", file=sys.stderr)
+        self.statusBar().showMessage(f"{title}: {message.splitlines()[0] if message else ''}",
+                                     8000)
+        self.error_shown.emit(title, message)
+
+    # --- controls -----------------------------------------------------------------------------
+
+    def _attribute_items(self) -> list[str]:
+        return [self.attribute_box.itemText(i) for i in range(self.attribute_box.count())]
+
+    def _set_attributes(self, snapshot) -> None:
+        current = self.attribute_box.currentText()
+        self.attribute_box.blockSignals(True)
+        self.attribute_box.clear()
+        names = snapshot.attributes()
+        self.attribute_box.addItems(names)
+        self.attribute_box.setCurrentText(current if current in names else "material")
+        self.attribute_box.blockSignals(False)
+        self._on_attribute(self.attribute_box.currentText())
+
+    def _on_attribute(self, name: str) -> None:
+        if name:
+            self.view.update_settings(attribute=name)
+
+    def _on_range_mode(self, on: bool) -> None:
+        if on:
+            self.view.ranges.reset()
+        self.view.update_settings(range_mode="global" if on else "local")
+
+    def _on_free_camera(self, on: bool) -> None:
+        if self.view.camera is not None:
+            self.view.camera.set_free(on)
+            self.view.update()
+
+    def _on_clip(self, *_args) -> None:
+        diameter = 0.0
+        if self.snapshot is not None and self.snapshot.n:
+            import numpy as np
+            diameter = 2.0 * float(np.median(self.snapshot.radius))
+        self.view.update_settings(clip=self.clip.isChecked(),
+                                  clip_axis=self.clip_axis.currentIndex(),
+                                  clip_center=self.clip_pos.value() / 1000.0,
+                                  clip_thickness=self.clip_layers.value() * diameter or None)
+
+    def _update_enabled(self) -> None:
+        loaded = self.info is not None
+        for w in (self.start_button, self.act_start, self.act_save, self.act_reset,
+                  self.reset_button):
+            w.setEnabled(loaded)
+        for w in (self.step_button, self.act_step):
+            w.setEnabled(loaded and not self._running)
+
+    def _update_fps(self) -> None:
+        self.fps_label.setText(f"{self.view.fps():.1f} fps")
+
+    # --- frames -------------------------------------------------------------------------------
+
+    def _on_frames(self, *_args) -> None:
+        on = self.frames_box.isChecked()
+        every = self.frames_every.value() if on else 0
+        if not on:
+            self._close_frames()
+        elif self.frames is None:
+            self._open_frames()
+        self._cmd_frame_every.emit(every)
+
+    def _write_frame(self, snapshot) -> None:
+        from chipsim.render.offscreen import from_qimage
+        if self.frames is None:
+            return
+        self.view.set_snapshot(snapshot)
+        qimg = self.view.grab_image()
+        size = self.frames.size
+        if size is not None and (qimg.width(), qimg.height()) != size:
+            # the window was resized during the run: a video has one frame size
+            qimg = qimg.scaled(size[0], size[1], Qt.AspectRatioMode.IgnoreAspectRatio,
+                               Qt.TransformationMode.SmoothTransformation)
+        image = from_qimage(qimg)
+        try:
+            self.frames.add(image, snapshot.step)
+        except Exception as err:                            # noqa: BLE001 (disk full...)
+            self.show_error("Frame export", str(err))
+            self.frames_box.setChecked(False)
+
+    def _open_frames(self) -> None:
+        from chipsim.render.offscreen import FrameWriter
+        folder = self.frame_folder or Path(self._default_out("frames"))
+        self.frames = FrameWriter(folder)
+
+    def _flush_frames(self) -> None:
+        """Finish the mp4 at a stop (a new start continues with a new writer)."""
+        if self.frames is not None:
+            self.frames.close()
+            self.frames = None
+        if self.frames_box.isChecked():
+            self._open_frames()
+
+    def _close_frames(self) -> None:
+        if self.frames is not None:
+            self.frames.close()
+            self.frames = None
+
+    # --- recent files -------------------------------------------------------------------------
+
+    def recent_files(self) -> list[str]:
+        value = self.qsettings.value("recentFiles", [])
+        if isinstance(value, str):
+            value = [value]
+        return [str(v) for v in (value or [])]
+
+    def _add_recent(self, path: str) -> None:
+        path = str(Path(path).resolve())
+        files = [p for p in self.recent_files() if p != path]
+        files.insert(0, path)
+        self.qsettings.setValue("recentFiles", files[:MAX_RECENT])
+        self.qsettings.sync()
+        self._refresh_recent()
+
+    def _refresh_recent(self) -> None:
+        self.recent_menu.clear()
+        files = self.recent_files()
+        for path in files:
+            act = self.recent_menu.addAction(path)
+            act.triggered.connect(lambda _checked=False, p=path: self.open_project(p))
+        self.recent_menu.setEnabled(bool(files))
+
+    # --- shutdown -----------------------------------------------------------------------------
+
+    def closeEvent(self, event) -> None:
+        self._close_frames()
+        self.worker_thread.shutdown()
+        super().closeEvent(event)
+
+
+def _parse_size(size) -> tuple[int, int] | None:
+    if not size:
+        return None
+    if isinstance(size, str):
+        try:
+            w, h = (int(v) for v in size.lower().split("x"))
+        except ValueError:
+            from chipsim.errors import ChipSimError
+            raise ChipSimError(f"--size: expected WIDTHxHEIGHT such as 1024x768, got {size!r}")
+        return w, h
+    return int(size[0]), int(size[1])
+
+
+def check_display() -> None:
+    """Raise ChipSimError when Qt would find no display (instead of aborting the process)."""
+    from chipsim.errors import ChipSimError
+    platform = os.environ.get("QT_QPA_PLATFORM", "")
+    if platform.startswith(("offscreen", "minimal")):
+        raise ChipSimError(f"QT_QPA_PLATFORM={platform} gives no OpenGL context: the GUI needs "
+                           "a display (run it under xvfb-run on a machine without a screen)")
+    if not platform and sys.platform.startswith("linux") and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise ChipSimError("no display (DISPLAY is not set): run `xvfb-run -a chipsim gui ...` "
+                           "on a machine without a screen")
+
+
+def run_gui(project=None, steps: int | None = None, screenshot=None, renderer: str = "auto",
+            color_by: str | None = None, size=None, frames_every: int = 0,
+            frames_dir=None, whole_window: bool = False, plotter: bool = False) -> int:
+    """Open the main window; with ``steps``/``screenshot``: run, save a picture and exit.
+
+    ``whole_window``: the screenshot shows the whole window, not only the render view;
+    ``plotter``: show the plotter panel.
+
+    Returns the exit code (0; 2 after an error in scripted mode).
+    """
+    from chipsim.errors import ChipSimError
+    check_display()
+    if renderer not in ("auto", "modern", "legacy"):
+        raise ChipSimError(f"--renderer: choose auto, modern or legacy, not {renderer!r}")
+    app = QApplication.instance() or QApplication(["chipsim"])
+    app.setApplicationName("ChipSim")
+    scripted = steps is not None or screenshot is not None
+    win = MainWindow(renderer=renderer, interactive_errors=not scripted)
+    wh = _parse_size(size)
+    if wh:
+        win.view.setFixedSize(*wh)
+    code = {"value": 0}
+
+    def fail(_title, _message):
+        if scripted:
+            code["value"] = 2
+            app.exit(2)
+
+    def apply_color(_info=None):
+        if color_by:
+            snap = win.snapshot
+            if color_by not in snap.attributes():
+                win.show_error("--color-by", snap.unknown_message(color_by))
+                return False
+            win.set_attribute(color_by)
+        return True
+
+    def save(path):
+        if whole_window:
+            win.view.update()
+            app.processEvents()
+            if not win.grab().save(str(path), "PNG"):
+                raise ChipSimError(f"{path}: could not write the screenshot")
+        else:
+            win.save_screenshot(path)
+
+    def finish(_step=None):
+        if screenshot:
+            # let the last snapshot reach the view, then grab it
+            QTimer.singleShot(0, lambda: (save(screenshot),
+                                          print(f"wrote {screenshot} ({win.view.renderer_name} "
+                                                f"renderer, step {win.snapshot.step})"),
+                                          app.exit(code["value"])))
+        else:
+            app.exit(code["value"])
+
+    def loaded(_info):
+        if not apply_color():
+            return
+        if frames_every:
+            win.set_frames(frames_every, frames_dir)
+        if scripted:
+            if steps:
+                win.run_steps(steps)
+            else:
+                finish()
+
+    if scripted:
+        win.error_shown.connect(fail)
+        win.steps_finished.connect(finish)
+    win.project_loaded.connect(loaded)
+    win.show_plotter.setChecked(bool(plotter))
+    win.show()
+    if project:
+        win.open_project(project)
+    elif scripted:
+        raise ChipSimError("chipsim gui: --steps/--screenshot need a PROJECT file")
+    rc = app.exec()
+    win.close()
+    return int(rc if rc else code["value"])

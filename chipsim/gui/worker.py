@@ -1,0 +1,278 @@
+"""The simulation worker: a QObject living in its own QThread that owns the Simulation.
+
+The GUI thread never touches the live arrays (DESIGN.md rule 6). It sends commands (load,
+start, stop, step, run N steps, save, load state) as queued signals; the worker steps in
+batches and after each batch emits an immutable :class:`~chipsim.snapshot.Snapshot` with
+``snapshot_ready``. As in the seed (6.1.3), a new snapshot is only made when the GUI has
+consumed the previous one (``snapshot_consumed``), so a slow renderer never piles up copies;
+the worker keeps stepping meanwhile. Frames for a video (every N steps) and the end of a
+``run_steps`` are always emitted.
+
+A batch runs until ``batch_seconds`` of wall time have passed (or a frame step, or the step
+target), then the worker returns to its event loop so that queued commands are handled
+between batches. ``request_stop`` sets a thread-safe flag that the batch checks after every
+step, so a stop takes effect within one step, at the latest at the end of the batch.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import traceback
+
+from PySide6.QtCore import QObject, QThread, QTimer, Signal, Slot
+
+from chipsim.errors import ChipSimError
+from chipsim.snapshot import Snapshot
+
+
+class SimulationWorker(QObject):
+    """Owns a Simulation; all slots run in the worker thread."""
+
+    #: (snapshot, stats): stats has steps, seconds, step_seconds, frame, reason
+    snapshot_ready = Signal(object, object)
+    #: (info, snapshot) after a project or state file was loaded
+    loaded = Signal(object, object)
+    #: (title, message) for the error dialog
+    failed = Signal(str, str)
+    running_changed = Signal(bool)
+    #: total step count when a run_steps target was reached
+    steps_done = Signal(int)
+    #: path of a state file written
+    saved = Signal(str)
+
+    def __init__(self, batch_seconds: float = 0.05):
+        super().__init__()
+        self.sim = None
+        self.source = None
+        self.batch_seconds = float(batch_seconds)
+        self.frame_every = 0
+        self._running = False
+        self._target = None
+        self._stop = threading.Event()
+        self._consumed = threading.Event()
+        self._consumed.set()
+        #: perf_counter of the last request_stop, and how many steps began after it (0 when a
+        #: stop took effect at the end of the step in flight)
+        self.stop_requested_at = None
+        self.steps_after_stop = 0
+
+    # --- thread-safe calls from the GUI thread ------------------------------------------------
+
+    def request_stop(self) -> None:
+        """Stop after the current step (thread-safe; the GUI calls it directly)."""
+        self.stop_requested_at = time.perf_counter()
+        self._stop.set()
+
+    def snapshot_consumed(self) -> None:
+        """The GUI took the last snapshot; the next batch may make a new one (thread-safe)."""
+        self._consumed.set()
+
+    @property
+    def running(self) -> bool:
+        return self._running
+
+    # --- commands (queued slots) --------------------------------------------------------------
+
+    @Slot(object)
+    def load_project(self, source) -> None:
+        """Build a Simulation from a project file path (or a project dict)."""
+        from chipsim.simulation import Simulation
+        self._halt()
+        try:
+            if isinstance(source, dict):
+                sim = Simulation.from_dict(source, source="(project dict)")
+            else:
+                sim = Simulation.from_file(source)
+        except ChipSimError as err:
+            self.failed.emit("Cannot open the project", str(err))
+            return
+        except Exception as err:                            # noqa: BLE001 (shown, not a crash)
+            self.failed.emit("Cannot open the project",
+                             f"{source}: {type(err).__name__}: {err}\n\n{traceback.format_exc()}")
+            return
+        self.sim, self.source = sim, source
+        self._announce("project")
+
+    @Slot(str)
+    def load_state(self, path: str) -> None:
+        """Resume from an HDF5 state file."""
+        from chipsim.simulation import Simulation
+        self._halt()
+        try:
+            sim = Simulation.load(path)
+        except ChipSimError as err:
+            self.failed.emit("Cannot load the state", str(err))
+            return
+        except Exception as err:                            # noqa: BLE001
+            self.failed.emit("Cannot load the state", f"{path}: {type(err).__name__}: {err}")
+            return
+        self.sim = sim
+        self._announce("state")
+
+    @Slot()
+    def reset(self) -> None:
+        """Reload the project file (user guide 3.1: reset)."""
+        if self.source is None:
+            self.failed.emit("Nothing to reset", "open a project first")
+            return
+        self.load_project(self.source)
+
+    @Slot(str)
+    def save_state(self, path: str) -> None:
+        if self.sim is None:
+            self.failed.emit("Cannot save the state", "no simulation is loaded")
+            return
+        try:
+            self.sim.save(path)
+        except Exception as err:                            # noqa: BLE001
+            self.failed.emit("Cannot save the state", f"{path}: {err}")
+            return
+        self.saved.emit(str(path))
+
+    @Slot(int)
+    def set_frame_every(self, n: int) -> None:
+        self.frame_every = max(int(n), 0)
+
+    @Slot(float)
+    def set_batch_seconds(self, seconds: float) -> None:
+        self.batch_seconds = max(float(seconds), 0.0)
+
+    @Slot()
+    def start(self) -> None:
+        """Run until stopped."""
+        self._target = None
+        self._begin()
+
+    @Slot(int)
+    def run_steps(self, n: int) -> None:
+        """Run ``n`` more steps, then stop and emit ``steps_done``."""
+        if self.sim is None:
+            self.failed.emit("Cannot run", "no simulation is loaded")
+            return
+        self._target = self.sim.steps + max(int(n), 0)
+        self._begin()
+
+    @Slot()
+    def step_once(self) -> None:
+        """One step (user guide 3.1: the Step button), then a snapshot."""
+        if self.sim is None or self._running:
+            return
+        self._stop.clear()
+        self._batch(max_steps=1, force_emit=True)
+
+    @Slot()
+    def stop(self) -> None:
+        self._stop.set()
+
+    # --- the loop -----------------------------------------------------------------------------
+
+    def _announce(self, kind: str) -> None:
+        sim = self.sim
+        path = self.source if kind == "project" and not isinstance(self.source, dict) else ""
+        info = {"kind": kind, "source": str(path or ""),
+                "particles": sim.state.n, "solver": sim.solver.name, "method": sim.spec.method,
+                "dim": sim.spec.dim, "notes": list(sim.notes), "dt": sim.dt}
+        self._consumed.clear()
+        self.loaded.emit(info, Snapshot.from_simulation(sim))
+
+    def _halt(self) -> None:
+        if self._running:
+            self._running = False
+            self.running_changed.emit(False)
+        self._stop.clear()
+        self._target = None
+
+    def _begin(self) -> None:
+        if self.sim is None:
+            self.failed.emit("Cannot run", "no simulation is loaded")
+            return
+        self._stop.clear()
+        if self._target is not None and self.sim.steps >= self._target:
+            self._finish_target()
+            return
+        if not self._running:
+            self._running = True
+            self.running_changed.emit(True)
+            QTimer.singleShot(0, self._tick)
+
+    def _tick(self) -> None:
+        if not self._running:
+            return
+        self._batch()
+        if self._stop.is_set() or not self._running:
+            self._running = False
+            self._stop.clear()
+            self.running_changed.emit(False)
+        elif self._target is not None and self.sim.steps >= self._target:
+            self._running = False
+            self.running_changed.emit(False)
+            self._finish_target()
+        else:
+            QTimer.singleShot(0, self._tick)
+
+    def _finish_target(self) -> None:
+        target = self._target
+        self._target = None
+        self.steps_done.emit(int(target))
+
+    def _batch(self, max_steps: int | None = None, force_emit: bool = False) -> None:
+        sim = self.sim
+        t0 = time.perf_counter()
+        steps = 0
+        frame = False
+        try:
+            while True:
+                began = time.perf_counter()
+                sim.step(1)
+                steps += 1
+                if self._stop.is_set():
+                    requested = self.stop_requested_at
+                    self.steps_after_stop = int(requested is not None and began > requested)
+                    break
+                if max_steps is not None and steps >= max_steps:
+                    break
+                if self._target is not None and sim.steps >= self._target:
+                    force_emit = True
+                    break
+                if self.frame_every and sim.steps % self.frame_every == 0:
+                    frame = True
+                    break
+                if time.perf_counter() - t0 >= self.batch_seconds:
+                    break
+        except ChipSimError as err:
+            self._running = False
+            self._stop.set()
+            self.failed.emit("The simulation stopped", str(err))
+            force_emit = True
+        except Exception as err:                            # noqa: BLE001
+            self._running = False
+            self._stop.set()
+            self.failed.emit("The simulation stopped",
+                             f"{type(err).__name__}: {err}\n\n{traceback.format_exc()}")
+            force_emit = True
+        seconds = time.perf_counter() - t0
+        if self.frame_every and sim.steps % self.frame_every == 0 and steps:
+            frame = True
+        if force_emit or frame or self._stop.is_set() or self._consumed.is_set():
+            self._consumed.clear()
+            stats = {"steps": steps, "seconds": seconds,
+                     "step_seconds": seconds / steps if steps else 0.0, "frame": frame}
+            self.snapshot_ready.emit(Snapshot.from_simulation(sim), stats)
+
+
+class WorkerThread:
+    """A SimulationWorker moved to its own QThread, with a clean shutdown."""
+
+    def __init__(self, batch_seconds: float = 0.05):
+        self.thread = QThread()
+        self.thread.setObjectName("chipsim-simulation")
+        self.worker = SimulationWorker(batch_seconds)
+        self.worker.moveToThread(self.thread)
+        self.thread.start()
+
+    def shutdown(self, timeout_ms: int = 10000) -> bool:
+        """Stop stepping, end the thread's event loop and wait for it."""
+        self.worker.request_stop()
+        self.thread.quit()
+        return bool(self.thread.wait(timeout_ms))

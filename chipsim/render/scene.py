@@ -1,0 +1,319 @@
+"""From a Snapshot and the view settings to the arrays a renderer draws: pure numpy.
+
+``build_render_data(snapshot, settings, ranges)`` selects the particles inside the clipping slab,
+colours them by the chosen attribute (colour map over a local, global or fixed range, or the
+material palette), and builds line lists for the vector field (arrows), the neighbour-grid
+cells and the legend. Both renderers (GLSL point sprites and GL 1.4 points) and the offscreen
+frame writer draw the same ``RenderData``, so a picture does not depend on where it is made.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from chipsim.render import colormap as cm
+
+#: cells per axis drawn at most by the neighbour-grid view (a 3D grid has 3 (n+1)^2 lines)
+MAX_GRID_CELLS = 256
+#: longest arrow of the vector field, in particle diameters (auto scale)
+ARROW_DIAMETERS = 3.0
+
+
+@dataclass
+class RenderSettings:
+    """What the user chose in the visualisation panel (user guide 3.2)."""
+
+    attribute: str = "material"
+    colormap: str = cm.DEFAULT_COLORMAP      # or cm.COMPONENTS for vector attributes
+    range_mode: str = "local"                # "local" | "global" | "fixed"
+    vmin: float | None = None                # fixed range [unit of the attribute]
+    vmax: float | None = None
+    vector_field: bool = False               # arrows instead of spheres
+    vector_scale: float | None = None        # arrow length per unit of the vector [m / unit]
+    clip: bool = False                       # show one slab between two planes
+    clip_axis: int = 2                       # 0 = x, 1 = y, 2 = z
+    clip_center: float = 0.5                 # slab centre as a fraction of the bounding box
+    clip_thickness: float | None = None      # [m]; None: one particle diameter
+    smoothing_spheres: bool = False          # rings of radius h around the particles
+    grid_cells: bool = False                 # neighbour-grid cell edges
+    gamma: float = 1.0                       # luma correction, c ** (1 / gamma)
+    shading: str = "lit"                     # "lit" pseudo-spheres | "flat" discs
+    show_fixed: bool = True                  # draw fixed particles (floors, tools)
+    cull_hidden: bool = True                 # skip particles buried inside a solid (3D),
+                                             # see hidden_inside
+    cull_min: int = 20000                    # ... in scenes of at least this many particles
+    show_legend: bool = True
+    background: tuple = (0.11, 0.12, 0.14)   # RGB in [0, 1]
+
+
+@dataclass
+class Legend:
+    """What the colour legend shows."""
+
+    title: str
+    unit: str = ""
+    kind: str = "scalar"                     # "scalar" | "category" | "components"
+    vmin: float = 0.0
+    vmax: float = 0.0
+    colormap: str = cm.DEFAULT_COLORMAP
+    categories: list = field(default_factory=list)   # [(name, (r, g, b) uint8)]
+
+
+@dataclass
+class RenderData:
+    """Arrays for one frame (float32 positions/radii, uint8 colours), already clipped."""
+
+    positions: np.ndarray            # (k, 3) float32 [m]
+    radius: np.ndarray               # (k,) float32 [m]
+    colors: np.ndarray               # (k, 3) uint8
+    lines: np.ndarray                # (2 l, 3) float32 [m]: arrows and grid, pairs of ends
+    line_colors: np.ndarray          # (2 l, 3) uint8
+    ring_radius: float               # smoothing-length ring radius [m], 0: none
+    legend: Legend
+    bounds: tuple                    # (lo, hi) of the whole scene, (3,) each [m]
+    total: int                       # particles in the snapshot
+    spheres: bool = True             # False in vector-field mode (arrows only)
+
+    @property
+    def count(self) -> int:
+        return int(self.positions.shape[0])
+
+
+#: default view of 3D scenes: from the front right, a little from above (radians)
+DEFAULT_YAW_3D = 0.55
+DEFAULT_PITCH_3D = 0.40
+
+
+def default_camera(snapshot, aspect: float = 1.0):
+    """An orbit camera fitted to the snapshot's bounding box (2D: straight onto the x-y plane)."""
+    from chipsim.render.camera import Camera
+    cam = Camera()
+    lo, hi = snapshot.bounds()
+    if snapshot.dim == 2:
+        cam.fit(lo, hi, aspect, yaw=0.0, pitch=0.0)
+    else:
+        cam.fit(lo, hi, aspect, yaw=DEFAULT_YAW_3D, pitch=DEFAULT_PITCH_3D)
+    return cam
+
+
+def slab(snapshot, settings: RenderSettings) -> np.ndarray:
+    """Boolean mask of the particles in the clipping slab [c - t/2, c + t/2) on one axis.
+
+    Half open, so that a slab of one diameter centred between two lattice layers shows one.
+    """
+    n = snapshot.n
+    mask = np.ones(n, bool)
+    if not settings.show_fixed:
+        mask &= ~snapshot.fixed
+    if not settings.clip or n == 0:
+        return mask
+    axis = int(settings.clip_axis)
+    p = snapshot.positions3()[:, axis]
+    lo, hi = snapshot.bounds()
+    centre = lo[axis] + float(settings.clip_center) * (hi[axis] - lo[axis])
+    thick = settings.clip_thickness
+    if thick is None:
+        thick = 2.0 * float(np.median(snapshot.radius)) if n else 0.0
+    eps = 1e-9 * max(thick, 1e-300)
+    return mask & (p >= centre - 0.5 * thick - eps) & (p < centre + 0.5 * thick - eps)
+
+
+def hidden_inside(pos: np.ndarray, radius: np.ndarray, depth: int = 3,
+                  max_cells: int = 1 << 26) -> np.ndarray:
+    """Particles buried in a solid: every lattice cell within ``depth`` cells is occupied.
+
+    The particles are binned into cubic cells of one diameter ``d = 2 median(r)``
+    (``floor((x - min x) / d + 1/2)``, so lattice points land one per cell); a particle whose
+    (2 depth + 1)^3 neighbourhood of cells is completely occupied is the inside of a solid.
+    Touching spheres on a lattice leave holes (a square layer covers pi / 4 of its plane), so
+    the second layer shows through the first; the outer ``depth`` layers are kept. Seen from
+    an oblique angle the picture is the same as without culling (GUI test); looking almost
+    along a lattice axis, the holes line up into tunnels, and where they reach deeper than
+    ``depth`` layers the background shows instead of a deep particle's rim (about 1 % of the
+    pixels of a 30^3 block seen along z with depth 3). Conservative where the lattice is broken
+    (a gap keeps the particles near it). Returns (k,) bool; all False if the cell grid would
+    exceed ``max_cells``. ``pos: (k, 3)`` [m], ``radius: (k,)`` [m].
+    """
+    k = pos.shape[0]
+    hidden = np.zeros(k, bool)
+    if k < (2 * depth + 1) ** 3:
+        return hidden
+    d = 2.0 * float(np.median(radius))
+    if not d > 0:
+        return hidden
+    lo = np.array([pos[:, c].min() for c in range(3)])
+    idx = np.floor((pos - lo) / d + 0.5).astype(np.int64) + depth    # empty margin around
+    shape = np.array([idx[:, c].max() for c in range(3)]) + 1 + depth
+    if int(np.prod(shape)) > max_cells:
+        return hidden
+    grid = np.zeros(tuple(shape), bool)
+    grid[idx[:, 0], idx[:, 1], idx[:, 2]] = True
+    # erosion by a box of half width `depth`: one axis after the other (the box separates)
+    for axis in range(3):
+        eroded = grid.copy()
+        n = grid.shape[axis]
+        for shift in range(1, depth + 1):
+            for sign in (1, -1):
+                src = [slice(None)] * 3
+                dst = [slice(None)] * 3
+                if sign > 0:
+                    src[axis], dst[axis] = slice(shift, n), slice(0, n - shift)
+                else:
+                    src[axis], dst[axis] = slice(0, n - shift), slice(shift, n)
+                eroded[tuple(dst)] &= grid[tuple(src)]
+                edge = [slice(None)] * 3
+                edge[axis] = slice(n - shift, n) if sign > 0 else slice(0, shift)
+                eroded[tuple(edge)] = False
+        grid = eroded
+    return grid[idx[:, 0], idx[:, 1], idx[:, 2]]
+
+
+def attribute_colors(snapshot, settings: RenderSettings, ranges: cm.RangeTracker,
+                     mask: np.ndarray) -> tuple[np.ndarray, Legend, np.ndarray]:
+    """(colours (k, 3) uint8 of the masked particles, legend, scalar values (k,))."""
+    name = settings.attribute
+    kind = snapshot.kind(name)
+    label, unit = snapshot.label(name)
+    if kind == "category":
+        idx = snapshot.material[mask]
+        cats = [(m, tuple(int(c) for c in cm.palette_color(k)))
+                for k, m in enumerate(snapshot.material_names)]
+        return cm.category_colors(idx), Legend(label, kind="category", categories=cats), \
+            idx.astype(np.float64)
+    if kind == "vector" and settings.colormap == cm.COMPONENTS:
+        vec = snapshot.vector(name)[mask]
+        mag = np.sqrt(np.sum(vec ** 2, axis=1))
+        lo, hi = ranges.update(name, mag, settings.range_mode, settings.vmin, settings.vmax)
+        scale = max(abs(lo), abs(hi))
+        return cm.component_colors(vec, scale), Legend(label, unit, "components", -scale, scale), \
+            mag
+    values = snapshot.scalar(name)[mask]
+    lo, hi = ranges.update(name, values, settings.range_mode, settings.vmin, settings.vmax)
+    cmap = settings.colormap if settings.colormap in cm.COLORMAPS else cm.DEFAULT_COLORMAP
+    return cm.map_scalars(values, lo, hi, cmap), Legend(label, unit, "scalar", lo, hi, cmap), \
+        values
+
+
+def arrow_lines(origins: np.ndarray, vectors: np.ndarray, scale: float) -> np.ndarray:
+    """Line segments of arrows: shaft o -> o + s v and a two-stroke head at the tip.
+
+    Returns (6 k, 3) float64: for every arrow the ends of its shaft and two head strokes
+    (back 25 % of the length and 10 % aside, in the plane of v and a perpendicular axis).
+    Zero vectors give degenerate (zero-length) lines.
+    """
+    o = np.asarray(origins, np.float64)
+    v = np.asarray(vectors, np.float64) * scale
+    tip = o + v
+    length = np.sqrt(np.sum(v ** 2, axis=1))
+    safe = np.where(length > 0, length, 1.0)
+    u = v / safe[:, None]
+    # a perpendicular: u x e_z, or u x e_x where u is along z
+    side = np.cross(u, np.array([0.0, 0.0, 1.0]))
+    weak = np.sum(side ** 2, axis=1) < 1e-12
+    side[weak] = np.cross(u[weak], np.array([1.0, 0.0, 0.0]))
+    side /= np.maximum(np.sqrt(np.sum(side ** 2, axis=1)), 1e-300)[:, None]
+    back = tip - 0.25 * v
+    aside = 0.10 * length[:, None] * side
+    out = np.empty((o.shape[0], 6, 3))
+    out[:, 0], out[:, 1] = o, tip
+    out[:, 2], out[:, 3] = tip, back + aside
+    out[:, 4], out[:, 5] = tip, back - aside
+    return out.reshape(-1, 3)
+
+
+def grid_lines(lo, hi, cell: float, dim: int, clip_axis: int | None = None,
+               clip_range: tuple | None = None) -> np.ndarray:
+    """Edges of the uniform neighbour grid with cell size ``cell`` [m] covering [lo, hi].
+
+    The grid is anchored at ``floor(lo / cell) cell`` (as a cell index grid is). In 2D only the
+    z = 0 plane is drawn. With a clipping slab, the grid is limited to the slab's cells on that
+    axis. Returns (2 l, 3) float64 line ends; at most ``MAX_GRID_CELLS`` cells per axis.
+    """
+    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    if cell <= 0:
+        return np.zeros((0, 3))
+    origin = np.floor(lo / cell) * cell
+    counts = np.maximum(np.ceil((hi - origin) / cell - 1e-9).astype(int), 1)
+    if dim == 2:
+        origin[2], counts[2] = 0.0, 0
+    if clip_axis is not None and clip_range is not None and dim == 3:
+        a = int(clip_axis)
+        first = np.floor((clip_range[0] - origin[a]) / cell)
+        last = np.ceil((clip_range[1] - origin[a]) / cell - 1e-9)
+        origin[a] += first * cell
+        counts[a] = max(int(last - first), 1)
+    counts = np.minimum(counts, MAX_GRID_CELLS)
+    segments = []
+    for c in range(3):
+        a, b = [k for k in range(3) if k != c]
+        if dim == 2 and c == 2:
+            continue
+        ia = np.arange(counts[a] + 1) * cell + origin[a]
+        ib = np.arange(counts[b] + 1) * cell + origin[b]
+        if dim == 2:
+            ib = np.array([0.0])                 # b is z for c in (0, 1)
+        A, B = np.meshgrid(ia, ib, indexing="ij")
+        m = A.size
+        seg = np.empty((m, 2, 3))
+        seg[:, :, a] = A.reshape(-1, 1)
+        seg[:, :, b] = B.reshape(-1, 1)
+        seg[:, 0, c] = origin[c]
+        seg[:, 1, c] = origin[c] + counts[c] * cell
+        segments.append(seg.reshape(-1, 3))
+    return np.concatenate(segments) if segments else np.zeros((0, 3))
+
+
+def build_render_data(snapshot, settings: RenderSettings,
+                      ranges: cm.RangeTracker | None = None) -> RenderData:
+    """Everything one frame draws, from a snapshot and the view settings."""
+    ranges = ranges if ranges is not None else cm.RangeTracker()
+    if settings.attribute not in snapshot.attributes():
+        from chipsim.errors import ChipSimError
+        raise ChipSimError(snapshot.unknown_message(settings.attribute))
+    mask = slab(snapshot, settings)
+    if (settings.cull_hidden and snapshot.dim == 3 and not settings.vector_field
+            and not settings.smoothing_spheres and int(mask.sum()) >= settings.cull_min):
+        shown = np.flatnonzero(mask)
+        hidden = hidden_inside(snapshot.positions3()[shown], snapshot.radius[shown])
+        mask[shown[hidden]] = False
+    pos = snapshot.positions3()[mask]
+    radius = snapshot.radius[mask]
+    colors, legend, _values = attribute_colors(snapshot, settings, ranges, mask)
+    lines, line_colors = [np.zeros((0, 3))], [np.zeros((0, 3), np.uint8)]
+
+    if settings.vector_field and pos.shape[0]:
+        name = settings.attribute if snapshot.kind(settings.attribute) == "vector" else "velocity"
+        vec = snapshot.vector(name)[mask]
+        mag = np.sqrt(np.sum(vec ** 2, axis=1))
+        scale = settings.vector_scale
+        if scale is None:
+            top = float(mag.max()) if mag.size else 0.0
+            scale = ARROW_DIAMETERS * 2.0 * float(np.median(radius)) / top if top > 0 else 0.0
+        seg = arrow_lines(pos, vec, scale)
+        lines.append(seg)
+        line_colors.append(np.repeat(colors, 6, axis=0))
+
+    lo, hi = snapshot.bounds()
+    if settings.grid_cells:
+        cell = snapshot.search_radius if snapshot.search_radius > 0 else \
+            (4.0 * float(snapshot.radius.max()) if snapshot.n else 0.0)
+        clip_range = None
+        if settings.clip and pos.shape[0]:
+            a = settings.clip_axis
+            clip_range = (float(pos[:, a].min()), float(pos[:, a].max()))
+        seg = grid_lines(lo, hi, cell, snapshot.dim,
+                         settings.clip_axis if settings.clip else None, clip_range)
+        lines.append(seg)
+        line_colors.append(np.full((seg.shape[0], 3), 150, np.uint8))
+
+    ring = float(snapshot.search_radius) if settings.smoothing_spheres else 0.0
+    return RenderData(
+        positions=np.ascontiguousarray(pos, np.float32),
+        radius=np.ascontiguousarray(radius, np.float32),
+        colors=np.ascontiguousarray(colors, np.uint8),
+        lines=np.ascontiguousarray(np.concatenate(lines), np.float32),
+        line_colors=np.ascontiguousarray(np.concatenate(line_colors), np.uint8),
+        ring_radius=ring, legend=legend, bounds=(lo, hi), total=snapshot.n,
+        spheres=not settings.vector_field)

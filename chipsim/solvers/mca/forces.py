@@ -1,0 +1,537 @@
+"""MCA pair forces, torques and their potential energy (seed 3.4.2, eqs. 3.52-3.67).
+
+For a pair ``i, j`` with ``r_vec = x_j - x_i``, ``r = |r_vec|``, ``n = r_vec / r`` (from i to j):
+
+Contact-point lever arms (eq. 3.58), from each centre to the middle of the contact face:
+
+    q_i = r/2 + (r_i^2 - r_j^2) / (2 r),      q_j = r - q_i          [m]
+
+Sliding velocity of i's contact point relative to j's (eq. 3.59; the tangential relative velocity
+``omega_ij x r_ij`` plus the surface speeds of both spins, with the lever arms pointing from each
+centre to the contact point, so that a rigid rotation of the pair slides nothing):
+
+    v_S = (v_i - v_j)_t + (q_i omega_i + q_j omega_j) x n                [m/s]
+
+Central force, linked pairs. ``"seed"`` model: the parametrised Lennard-Jones law (eq. 3.57,
+Psakhie et al. 1995) with the usual exponents ``m = 12``, ``n = 6`` and sigma the contacted radius
+``r0`` of the pair (the equilibrium distance), positive = repulsive:
+
+    F_LJ(r) = alpha (m - n) / sigma [ (sigma/r)^(m+1) - (sigma/r)^(n+1) ]        [N]
+    U_LJ(r) = alpha (m - n) [ (sigma/r)^m / m - (sigma/r)^n / n ] + alpha (m - n)^2 / (m n)
+              (U_LJ(sigma) = 0; the depth is alpha (m - n)^2 / (m n) = alpha / 2)
+    k_LJ    = dF/dr at sigma = alpha (m - n)^2 / sigma^2                          [N/m]
+
+``"calibrated"`` model: ``F = k_n (r0 - r)`` (``chipsim.solvers.mca.calibration``).
+
+Shear force, linked pairs (eqs. 3.61-3.63): the deformation angle grows by
+``d gamma = v_S dt / r`` (eq. 3.61 for equal shear moduli; in general the angle of the pair, of
+which each automaton takes its compliance's share). The stress is that of the two halves in
+series, ``tau = G_ij gamma`` with ``G_ij = r / (q_i / G_i + q_j / G_j)`` (= G for one material),
+capped at ``G_ij gamma_Y`` (eq. 3.63: the stored angle is clipped to the yield angle, the rest
+slides plastically), and acts over the deformation area ``S_ij = (2 min(r_i, r_j))^2`` (the face
+of a cubic cell; ``2 min(r_i, r_j)`` per metre depth in 2D):
+
+    F_shear,i = -G_ij S_ij gamma                                                [N]
+
+``"calibrated"``: ``F_shear,i = -k_s r gamma`` (``r gamma`` is the tangential displacement).
+Before each update the stored angle is turned into the current tangent plane (projected and
+rescaled to its length), so it rotates with the pair.
+
+Viscous friction, contacted pairs (eq. 3.60): ``F_i = -eta_ij v_S`` [N] (eta in kg/s).
+
+Torques (eq. 3.67): ``K_i = q_i n x F_i``, ``K_j = -q_j n x F_j`` [N m] (the lever from each centre to
+the contact point, so the central force gives none).
+
+Dry friction (eq. 3.64) needs the total force ``F_i`` on i and is applied after all pair forces
+(seed 6.6). Eq. 3.64 as printed, ``mu (dp . F_i) dp / r^2``, lies along the line of centres and
+would give the torque that seed 6.6 computes from it no lever; it is read here as the Coulomb
+friction it names: magnitude ``mu_ij N_ij`` with ``N_ij = max(0, n . F_i)`` the part of the total
+force pressing i onto j (that is ``|dp . F_i| / r`` of eq. 3.64), acting against the sliding
+velocity ``v_S`` of the contacted pair, and limited to half the force that stops i's sliding within
+the step, shared among i's frictional contacts (so friction never reverses the sliding: no
+chatter), with its torque by eq. 3.67.
+
+Direction-dependent tables: the force on i uses the values of the ordered material pair
+(material_i, material_j), the force on j those of (material_j, material_i). The link state, the
+contact test and the yield angle are properties of the pair and use the mean of the two
+directions. All kernels take the parameter block ``P: (NPAR, nmat, nmat)`` (indices below).
+
+Shapes and units: ``x, v: (n, d) float64 [m], [m/s]``; ``omega: (n, 3) [rad/s]`` (only z in 2D);
+pair arrays over the half list, ``fpair: (nnz, 12)`` holding ``F_i, F_j, K_i, K_j``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from chipsim.solvers.mca.links import link_rule
+
+#: Lennard-Jones exponents (seed 3.4.2.2: "typically m = 12 and n = 6")
+LJ_M = 12
+LJ_N = 6
+
+# indices into the parameter block P[k, a, b]
+ALPHA, SIGMA, ETA, MU, KN, KS, RMIN, RMAX, R0, YIELD = range(10)
+NPAR = 10
+
+
+@njit(cache=True, inline="always")
+def lj_force(r, alpha, sigma):
+    """Seed eq. 3.57 [N], positive = repulsive (m = 12, n = 6)."""
+    s = sigma / r
+    s2 = s * s
+    s6 = s2 * s2 * s2
+    return alpha * (LJ_M - LJ_N) / sigma * (s6 * s6 * s - s6 * s)
+
+
+@njit(cache=True, inline="always")
+def lj_energy(r, alpha, sigma):
+    """Potential of :func:`lj_force` with U(sigma) = 0 [J]."""
+    s = sigma / r
+    s2 = s * s
+    s6 = s2 * s2 * s2
+    return alpha * (LJ_M - LJ_N) * (s6 * s6 / LJ_M - s6 / LJ_N) \
+        + alpha * (LJ_M - LJ_N) ** 2 / (LJ_M * LJ_N)
+
+
+@njit(cache=True, inline="always")
+def _vec(a, i, d):
+    if d == 3:
+        return a[i, 0], a[i, 1], a[i, 2]
+    return a[i, 0], a[i, 1], 0.0
+
+
+@njit(cache=True, inline="always")
+def _cross(ax, ay, az, bx, by, bz):
+    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+
+
+@njit(cache=True, inline="always")
+def pair_area(ri, rj, d):
+    """Deformation area S_ij [m^2] (3D) or length [m] per metre depth (2D)."""
+    w = 2.0 * min(ri, rj)
+    return w * w if d == 3 else w
+
+
+@njit(cache=True, inline="always")
+def sliding_velocity(x, v, omega, radius, i, j, d):
+    """``(nx, ny, nz, r, qi, qj, vsx, vsy, vsz)``: pair geometry and eq. 3.59 (i relative to j)."""
+    xi0, xi1, xi2 = _vec(x, i, d)
+    xj0, xj1, xj2 = _vec(x, j, d)
+    dx, dy, dz = xj0 - xi0, xj1 - xi1, xj2 - xi2
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    inv = 1.0 / r
+    nx, ny, nz = dx * inv, dy * inv, dz * inv
+    ri, rj = radius[i], radius[j]
+    qi = 0.5 * r + (ri * ri - rj * rj) * 0.5 * inv
+    qj = r - qi
+    vi0, vi1, vi2 = _vec(v, i, d)
+    vj0, vj1, vj2 = _vec(v, j, d)
+    ux, uy, uz = vi0 - vj0, vi1 - vj1, vi2 - vj2
+    un = ux * nx + uy * ny + uz * nz
+    wx = qi * omega[i, 0] + qj * omega[j, 0]
+    wy = qi * omega[i, 1] + qj * omega[j, 1]
+    wz = qi * omega[i, 2] + qj * omega[j, 2]
+    cx, cy, cz = _cross(wx, wy, wz, nx, ny, nz)
+    return (nx, ny, nz, r, qi, qj,
+            ux - un * nx + cx, uy - un * ny + cy, uz - un * nz + cz)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked, contact, gamma, P,
+              calibrated, dt, fpair, pgeo, want_geo):
+    """Row ``i`` of :func:`pair_forces`; returns the links made or broken in it."""
+    d = x.shape[1]
+    changes = 0
+    mi = material[i]
+    for p in range(start[i], start[i + 1]):
+        jj = j[p]
+        mj = material[jj]
+        was = linked[p]
+        dx = x[jj, 0] - x[i, 0]
+        dy = x[jj, 1] - x[i, 1]
+        dz = x[jj, 2] - x[i, 2] if d == 3 else 0.0
+        r2 = dx * dx + dy * dy + dz * dz
+        rmin = P[RMIN, mi, mj]
+        r0 = P[R0, mi, mj]
+        if not was and r2 > rmin * rmin and r2 > r0 * r0:
+            # unlinked and apart: no interaction (the common case of a candidate pair)
+            contact[p] = 0
+            for k in range(12):
+                fpair[p, k] = 0.0
+            continue
+        nx, ny, nz, r, qi, qj, sx, sy, sz = sliding_velocity(x, v, omega, radius, i, jj, d)
+        now = link_rule(was, r, rmin, P[RMAX, mi, mj])
+        if now != was:
+            changes += 1
+            linked[p] = now
+            if now == 0:
+                gamma[p, 0] = 0.0
+                gamma[p, 1] = 0.0
+                gamma[p, 2] = 0.0
+        fix = fiy = fiz = 0.0          # force on i
+        fjx = fjy = fjz = 0.0          # force on j
+        if now:
+            # central force
+            if calibrated:
+                fn_i = P[KN, mi, mj] * (P[SIGMA, mi, mj] - r)
+                fn_j = P[KN, mj, mi] * (P[SIGMA, mj, mi] - r)
+            else:
+                fn_i = lj_force(r, P[ALPHA, mi, mj], P[SIGMA, mi, mj])
+                fn_j = lj_force(r, P[ALPHA, mj, mi], P[SIGMA, mj, mi])
+            fix, fiy, fiz = -fn_i * nx, -fn_i * ny, -fn_i * nz
+            fjx, fjy, fjz = fn_j * nx, fn_j * ny, fn_j * nz
+            # deformation angle: rotate into the tangent plane, then grow (eq. 3.61)
+            g0, g1, g2 = gamma[p, 0], gamma[p, 1], gamma[p, 2]
+            gl = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+            if gl > 0.0:
+                gn = g0 * nx + g1 * ny + g2 * nz
+                g0 -= gn * nx
+                g1 -= gn * ny
+                g2 -= gn * nz
+                gt = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+                if gt > 0.0:
+                    f = gl / gt
+                    g0 *= f
+                    g1 *= f
+                    g2 *= f
+            step = dt / r
+            g0 += sx * step
+            g1 += sy * step
+            g2 += sz * step
+            gl = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+            gy = P[YIELD, mi, mj]
+            if gl > gy:                 # eq. 3.63: the angle stops at the yield angle
+                f = gy / gl
+                g0 *= f
+                g1 *= f
+                g2 *= f
+            gamma[p, 0] = g0
+            gamma[p, 1] = g1
+            gamma[p, 2] = g2
+            if calibrated:
+                ksi = P[KS, mi, mj] * r
+                ksj = P[KS, mj, mi] * r
+            else:
+                gi, gj = shear_modulus[mi], shear_modulus[mj]
+                gij = r / (qi / gi + qj / gj) if gi > 0.0 and gj > 0.0 else 0.0
+                ksi = ksj = gij * pair_area(radius[i], radius[jj], d)
+            fix -= ksi * g0
+            fiy -= ksi * g1
+            fiz -= ksi * g2
+            fjx += ksj * g0
+            fjy += ksj * g1
+            fjz += ksj * g2
+        contact[p] = 1 if r < r0 else 0
+        if want_geo:
+            pgeo[p, 0] = nx
+            pgeo[p, 1] = ny
+            pgeo[p, 2] = nz
+            pgeo[p, 3] = qi
+            pgeo[p, 4] = qj
+            pgeo[p, 5] = sx
+            pgeo[p, 6] = sy
+            pgeo[p, 7] = sz
+        if r <= r0:
+            # viscous friction of contacted pairs (eq. 3.60)
+            ei, ej = P[ETA, mi, mj], P[ETA, mj, mi]
+            fix -= ei * sx
+            fiy -= ei * sy
+            fiz -= ei * sz
+            fjx += ej * sx
+            fjy += ej * sy
+            fjz += ej * sz
+        # torques (eq. 3.67)
+        kix, kiy, kiz = _cross(nx, ny, nz, fix, fiy, fiz)
+        kjx, kjy, kjz = _cross(nx, ny, nz, fjx, fjy, fjz)
+        fpair[p, 0] = fix
+        fpair[p, 1] = fiy
+        fpair[p, 2] = fiz
+        fpair[p, 3] = fjx
+        fpair[p, 4] = fjy
+        fpair[p, 5] = fjz
+        fpair[p, 6] = qi * kix
+        fpair[p, 7] = qi * kiy
+        fpair[p, 8] = qi * kiz
+        fpair[p, 9] = -qj * kjx
+        fpair[p, 10] = -qj * kjy
+        fpair[p, 11] = -qj * kjz
+    return changes
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def pair_forces(x, v, omega, radius, material, shear_modulus, start, j, linked, contact, gamma,
+                P, calibrated, dt, fpair, pgeo, want_geo):
+    """Update link states and deformation angles, and write every pair's forces and torques.
+
+    ``fpair[p] = (F_i, F_j, K_i, K_j)`` for pair ``p`` of row ``i`` with partner ``j[p]``;
+    ``linked``, ``gamma`` are updated in place (eqs. 3.48-3.63), ``contact`` set to
+    ``r < r0``; with ``want_geo`` contacted pairs also get ``pgeo[p] = (n, q_i, q_j, v_S)``
+    (``(nnz, 8)``, for the dry friction pass). ``shear_modulus: (nmat,)``
+    [Pa]; ``dt`` [s] the step over which ``v_S`` acts. Returns the number of links made or
+    broken. Parallel over rows; each writes only its own pairs.
+    """
+    changes = 0
+    for i in prange(start.shape[0] - 1):
+        changes += _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked,
+                             contact, gamma, P, calibrated, dt, fpair, pgeo, want_geo)
+    return changes
+
+
+@njit(cache=True, error_model="numpy")
+def pair_forces_serial(x, v, omega, radius, material, shear_modulus, start, j, linked, contact,
+                       gamma, P, calibrated, dt, fpair, pgeo, want_geo):
+    """:func:`pair_forces` on one thread (small problems: no parallel start-up)."""
+    changes = 0
+    for i in range(start.shape[0] - 1):
+        changes += _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked,
+                             contact, gamma, P, calibrated, dt, fpair, pgeo, want_geo)
+    return changes
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _accumulate_one(i, fpair, start, tstart, tpair, m, material, g, a, torque, ftot, want_total):
+    d = a.shape[1]
+    fx = fy = fz = 0.0
+    kx = ky = kz = 0.0
+    for p in range(start[i], start[i + 1]):
+        fx += fpair[p, 0]
+        fy += fpair[p, 1]
+        fz += fpair[p, 2]
+        kx += fpair[p, 6]
+        ky += fpair[p, 7]
+        kz += fpair[p, 8]
+    for t in range(tstart[i], tstart[i + 1]):
+        p = tpair[t]
+        fx += fpair[p, 3]
+        fy += fpair[p, 4]
+        fz += fpair[p, 5]
+        kx += fpair[p, 9]
+        ky += fpair[p, 10]
+        kz += fpair[p, 11]
+    mi = m[i]
+    fy -= mi * g[material[i]]
+    inv_m = 1.0 / mi
+    a[i, 0] = fx * inv_m
+    a[i, 1] = fy * inv_m
+    if d == 3:
+        a[i, 2] = fz * inv_m
+    torque[i, 0] = kx
+    torque[i, 1] = ky
+    torque[i, 2] = kz
+    if want_total:
+        ftot[i, 0] = fx
+        ftot[i, 1] = fy
+        ftot[i, 2] = fz
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def accumulate(fpair, start, tstart, tpair, free, m, material, g, a, torque, ftot, want_total):
+    """Sum the pair forces and torques of every free particle (eqs. 3.65, 3.66):
+    ``a = F / m - g e_y`` [m/s^2], ``torque = K`` [N m]; with ``want_total`` also
+    ``ftot = F - m g e_y`` [N] (the total force dry friction needs). ``free: (nf,)`` indices.
+    Parallel over particles; each writes only its own rows."""
+    for f in prange(free.shape[0]):
+        _accumulate_one(free[f], fpair, start, tstart, tpair, m, material, g, a, torque, ftot,
+                        want_total)
+
+
+@njit(cache=True, error_model="numpy")
+def accumulate_serial(fpair, start, tstart, tpair, free, m, material, g, a, torque, ftot,
+                      want_total):
+    """:func:`accumulate` on one thread."""
+    for f in range(free.shape[0]):
+        _accumulate_one(free[f], fpair, start, tstart, tpair, m, material, g, a, torque, ftot,
+                        want_total)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _friction_one(i, radius, material, start, tstart, tpair, prow, j, contact, pgeo, m,
+                  inv_inertia, P, ftot, dt, a, torque):
+    """Dry friction on free automaton ``i`` from all its contacted partners (module docstring)."""
+    d = a.shape[1]
+    mi = material[i]
+    fx, fy, fz = ftot[i, 0], ftot[i, 1], ftot[i, 2]
+    sx = sy = sz = 0.0
+    kx = ky = kz = 0.0
+    contacts = 0
+    cap = 0.0
+    for sweep in range(2):          # count the frictional contacts, then apply
+        for side in range(2):
+            lo = start[i] if side == 0 else tstart[i]
+            hi = start[i + 1] if side == 0 else tstart[i + 1]
+            for t in range(lo, hi):
+                p = t if side == 0 else tpair[t]
+                if not contact[p]:
+                    continue
+                mu = P[MU, mi, material[j[p] if side == 0 else prow[p]]]
+                if mu == 0.0:
+                    continue
+                if sweep == 0:
+                    contacts += 1
+                    continue
+                # seen from i: n from i to the partner, lever q, sliding of i relative to it
+                sgn = 1.0 if side == 0 else -1.0
+                nx, ny, nz = sgn * pgeo[p, 0], sgn * pgeo[p, 1], sgn * pgeo[p, 2]
+                q = pgeo[p, 3] if side == 0 else pgeo[p, 4]
+                vx, vy, vz = sgn * pgeo[p, 5], sgn * pgeo[p, 6], sgn * pgeo[p, 7]
+                press = nx * fx + ny * fy + nz * fz
+                vs = math.sqrt(vx * vx + vy * vy + vz * vz)
+                if press <= 0.0 or vs == 0.0:
+                    continue
+                f = min(mu * press, cap * vs)
+                c = -f / vs
+                gx, gy, gz = c * vx, c * vy, c * vz
+                tx, ty, tz = _cross(nx, ny, nz, gx, gy, gz)
+                sx += gx
+                sy += gy
+                sz += gz
+                kx += q * tx
+                ky += q * ty
+                kz += q * tz
+        if contacts == 0:
+            return
+        # half the force that stops i's sliding in one step (translation + spin), shared
+        ri = radius[i]
+        cap = 0.5 * m[i] / (dt * contacts * (1.0 + m[i] * ri * ri * inv_inertia[i]))
+    inv_m = 1.0 / m[i]
+    a[i, 0] += sx * inv_m
+    a[i, 1] += sy * inv_m
+    if d == 3:
+        a[i, 2] += sz * inv_m
+    torque[i, 0] += kx
+    torque[i, 1] += ky
+    torque[i, 2] += kz
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def dry_friction(radius, material, start, j, tstart, tpair, prow, contact, pgeo, free, m,
+                 inv_inertia, P, ftot, dt, a, torque):
+    """Add the dry friction of every contacted pair (``contact`` and ``pgeo`` of the force pass;
+    eq. 3.64, see the module docstring) to ``a`` [m/s^2] and ``torque`` [N m] of the free
+    particles. The force is limited to half the one that stops the sliding of i in one step,
+    ``m_i |v_S| / (dt (1 + m_i r_i^2 / J_i))``, shared among its frictional contacts. Parallel
+    over particles."""
+    for f in prange(free.shape[0]):
+        _friction_one(free[f], radius, material, start, tstart, tpair, prow, j, contact, pgeo, m,
+                      inv_inertia, P, ftot, dt, a, torque)
+
+
+@njit(cache=True, error_model="numpy")
+def dry_friction_serial(radius, material, start, j, tstart, tpair, prow, contact, pgeo, free, m,
+                        inv_inertia, P, ftot, dt, a, torque):
+    """:func:`dry_friction` on one thread."""
+    for f in range(free.shape[0]):
+        _friction_one(free[f], radius, material, start, tstart, tpair, prow, j, contact, pgeo, m,
+                      inv_inertia, P, ftot, dt, a, torque)
+
+
+@njit(cache=True, error_model="numpy")
+def pair_energy(x, radius, material, shear_modulus, start, j, linked, gamma, P, calibrated):
+    """Elastic energy of the linked pairs [J]: central potential (LJ with U(sigma) = 0, or
+    ``k_n (r - r0)^2 / 2``) plus shear ``G_ij S_ij r gamma^2 / 2`` (or ``k_s r^2 gamma^2 / 2``);
+    direction-dependent values averaged over both directions."""
+    n = start.shape[0] - 1
+    d = x.shape[1]
+    total = 0.0
+    for i in range(n):
+        mi = material[i]
+        for p in range(start[i], start[i + 1]):
+            if not linked[p]:
+                continue
+            jj = j[p]
+            mj = material[jj]
+            dx = x[jj, 0] - x[i, 0]
+            dy = x[jj, 1] - x[i, 1]
+            dz = x[jj, 2] - x[i, 2] if d == 3 else 0.0
+            r = math.sqrt(dx * dx + dy * dy + dz * dz)
+            g2 = gamma[p, 0] ** 2 + gamma[p, 1] ** 2 + gamma[p, 2] ** 2
+            if calibrated:
+                e = 0.0
+                for a, b in ((mi, mj), (mj, mi)):
+                    h = r - P[SIGMA, a, b]
+                    e += 0.25 * P[KN, a, b] * h * h + 0.25 * P[KS, a, b] * r * r * g2
+                total += e
+            else:
+                total += 0.5 * (lj_energy(r, P[ALPHA, mi, mj], P[SIGMA, mi, mj])
+                                + lj_energy(r, P[ALPHA, mj, mi], P[SIGMA, mj, mi]))
+                ri, rj = radius[i], radius[jj]
+                qi = 0.5 * r + (ri * ri - rj * rj) * 0.5 / r
+                qj = r - qi
+                gi, gj = shear_modulus[mi], shear_modulus[mj]
+                if gi > 0.0 and gj > 0.0:
+                    gij = r / (qi / gi + qj / gj)
+                    total += 0.5 * gij * pair_area(ri, rj, d) * r * g2
+    return total
+
+
+@njit(cache=True, error_model="numpy")
+def frequency_bound(start, j, linked, radius, material, fixed, m, inv_inertia, shear_modulus,
+                    P, calibrated, d):
+    """Upper bounds ``(lambda, c)`` on the largest squared angular frequency [1/s^2] and the
+    largest damping rate [1/s] of the linearised pair springs (block Gershgorin bound on
+    ``M^-1/2 K M^-1/2`` over translations and rotations; fixed partners carry no mass term).
+
+    Per linked pair: normal stiffness ``k_n`` (seed: ``k_LJ = |alpha| (m - n)^2 / sigma^2``) and
+    tangential ``k_t`` (seed: ``G_ij S_ij / r0``), both at the contacted distance ``r0`` with lever
+    arms ``q``; damping ``|eta|`` acts like ``k_t``. Translation row of i:
+    ``max(k_n, k_t) (1/m_i + 1/sqrt(m_i m_j)) + k_t (q_i / sqrt(m_i J_i) + q_j / sqrt(m_i J_j))``;
+    rotation row: ``k_t (q_i^2 / J_i + q_i q_j / sqrt(J_i J_j) + q_i / sqrt(J_i m_i)
+    + q_i / sqrt(J_i m_j))``.
+    """
+    n = start.shape[0] - 1
+    rt = np.zeros(n)      # translation rows (stiffness)
+    rr = np.zeros(n)      # rotation rows
+    ct = np.zeros(n)      # translation rows (damping)
+    cr = np.zeros(n)
+    for i in range(n):
+        mi = material[i]
+        for p in range(start[i], start[i + 1]):
+            if not linked[p]:
+                continue
+            jj = j[p]
+            mj = material[jj]
+            r0 = P[R0, mi, mj]
+            ri, rj = radius[i], radius[jj]
+            qi = 0.5 * r0 + (ri * ri - rj * rj) * 0.5 / r0
+            qj = r0 - qi
+            if calibrated:
+                kn = max(P[KN, mi, mj], P[KN, mj, mi])
+                kt = max(P[KS, mi, mj], P[KS, mj, mi])
+            else:
+                kn = 0.0
+                for a, b in ((mi, mj), (mj, mi)):
+                    s = P[SIGMA, a, b]
+                    kn = max(kn, abs(P[ALPHA, a, b]) * (LJ_M - LJ_N) ** 2 / (s * s))
+                gi, gj = shear_modulus[mi], shear_modulus[mj]
+                gij = r0 / (qi / gi + qj / gj) if gi > 0.0 and gj > 0.0 else 0.0
+                kt = gij * pair_area(ri, rj, d) / r0
+            eta = max(abs(P[ETA, mi, mj]), abs(P[ETA, mj, mi]))
+            kmax = max(kn, kt)
+            for side in range(2):
+                a_ = i if side == 0 else jj
+                b_ = jj if side == 0 else i
+                qa = qi if side == 0 else qj
+                qb = qj if side == 0 else qi
+                if fixed[a_]:
+                    continue
+                ma, ja = m[a_], 1.0 / inv_inertia[a_]
+                cross_m = 0.0 if fixed[b_] else 1.0 / math.sqrt(ma * m[b_])
+                cross_j = 0.0 if fixed[b_] else qb / math.sqrt(ma / inv_inertia[b_])
+                cross_jj = 0.0 if fixed[b_] else qa * qb / math.sqrt(ja / inv_inertia[b_])
+                cross_jm = 0.0 if fixed[b_] else qa / math.sqrt(ja * m[b_])
+                lever = qa / math.sqrt(ma * ja) + cross_j
+                rot = qa * qa / ja + cross_jj + qa / math.sqrt(ja * ma) + cross_jm
+                rt[a_] += kmax * (1.0 / ma + cross_m) + kt * lever
+                rr[a_] += kt * rot
+                ct[a_] += eta * (1.0 / ma + cross_m + lever)
+                cr[a_] += eta * rot
+    lam = 0.0
+    c = 0.0
+    for i in range(n):
+        lam = max(lam, max(rt[i], rr[i]))
+        c = max(c, max(ct[i], cr[i]))
+    return lam, c

@@ -1,0 +1,350 @@
+"""The MCA solver: movable cellular automata (Psakhie et al. 1995; seed 3.4 and 6.6) in 2D and 3D.
+
+One step of :class:`chipsim.simulation.Simulation` with this solver (kick-drift-kick leapfrog
+for positions *and* rotations, seed 6.6 "Leapfrog"):
+
+    kick(dt/2)   v += a dt/2, omega += K / J dt/2          free automata          (1 kernel)
+    drift(dt)    x += v dt (also moving fixed ones), theta += omega dt; largest
+                 displacement since the last pair-list build                       (1 kernel)
+    pre_step     pair list rebuilt only when some automaton moved > skin / 2        (rarely)
+    step         [collisions, eqs. 3.68-3.70]                                      (1 serial)
+                 links + deformation angles + pair forces and torques (3.48-3.67)   (1 kernel)
+                 sums per automaton, gravity (3.65, 3.66)                           (1 kernel)
+                 [dry friction, eq. 3.64, when any mu > 0]                          (1 kernel)
+    kick(dt/2)
+
+so a step is five or six compiled calls and no allocation. Fixed automata (floors, obstacles,
+clamps, the tool) are never integrated and pairs of two fixed automata are never listed.
+
+State kept in ``State`` (and therefore in state files, so save -> load -> continue is
+bit-identical): ``pairs["mca"]`` (link state, deformation angles: :mod:`.links`),
+``extra["omega"]`` (n, 3) angular velocity [rad/s], ``extra["theta"]`` (n, 3) accumulated
+rotation angle [rad] (the integral of omega; only z in 2D), ``extra["torque"]`` (n, 3) [N m],
+``extra["inertia"]`` (n,) moment of inertia [kg m^2] (sphere ``2/5 m r^2``; disc ``1/2 m r^2``
+in 2D), ``extra["mca_xref"]`` positions at the last pair-list build.
+
+Time step (``stable_dt``): ``dt = C * 2 / (omega_max + c_max)`` with ``C`` the courantNumber,
+``omega_max`` an upper bound on the highest angular frequency of the linked pairs' springs
+(translations and rotations, Gershgorin, see :func:`.forces.frequency_bound`; for one spring
+between two masses it is exact, ``omega = sqrt(2 k / m)``, so ``dt = C sqrt(2 m / k)``) and
+``c_max`` the bound on the viscous damping rate. Leapfrog is stable for ``dt < 2 / omega``, so
+``C < 1`` is the margin. It depends only on the links, masses and pair parameters, is recomputed
+when links are made or broken, and stays the same after a resume.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from chipsim.solvers.base import Solver
+from chipsim.solvers.mca import calibration, links
+from chipsim.solvers.mca.collisions import collide
+from chipsim.solvers.mca.forces import (ALPHA, ETA, KN, KS, MU, NPAR, R0, RMAX, RMIN, SIGMA,
+                                        YIELD, accumulate, accumulate_serial, dry_friction,
+                                        dry_friction_serial, frequency_bound, pair_energy,
+                                        pair_forces, pair_forces_serial)
+
+#: Verlet skin of the pair list, as a fraction of the smallest sample distance
+SKIN_FACTOR = 0.2
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _kick_one(i, v, a, omega, torque, inv_inertia, dth):
+    for k in range(v.shape[1]):
+        v[i, k] += a[i, k] * dth
+    s = inv_inertia[i] * dth
+    for k in range(3):
+        omega[i, k] += torque[i, k] * s
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _kick(v, a, omega, torque, inv_inertia, free, dth):
+    """``v += a dt/2``, ``omega += K / J dt/2`` for the free automata ``free: (nf,)``."""
+    for f in prange(free.shape[0]):
+        _kick_one(free[f], v, a, omega, torque, inv_inertia, dth)
+
+
+@njit(cache=True, error_model="numpy")
+def _kick_serial(v, a, omega, torque, inv_inertia, free, dth):
+    for f in range(free.shape[0]):
+        _kick_one(free[f], v, a, omega, torque, inv_inertia, dth)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _drift_one(i, x, v, xref, dt):
+    s = 0.0
+    for k in range(x.shape[1]):
+        x[i, k] += v[i, k] * dt
+        dk = x[i, k] - xref[i, k]
+        s += dk * dk
+    return s
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _drift(x, v, theta, omega, movers, free, xref, dt):
+    """``x += v dt`` for ``movers`` (free and moving fixed automata), ``theta += omega dt`` for
+    the free ones; returns ``max |x - xref|^2`` over the movers [m^2]."""
+    m2 = 0.0
+    for f in prange(movers.shape[0]):
+        m2 = max(m2, _drift_one(movers[f], x, v, xref, dt))
+    for f in prange(free.shape[0]):
+        i = free[f]
+        for k in range(3):
+            theta[i, k] += omega[i, k] * dt
+    return m2
+
+
+@njit(cache=True, error_model="numpy")
+def _drift_serial(x, v, theta, omega, movers, free, xref, dt):
+    m2 = 0.0
+    for f in range(movers.shape[0]):
+        m2 = max(m2, _drift_one(movers[f], x, v, xref, dt))
+    for f in range(free.shape[0]):
+        i = free[f]
+        for k in range(3):
+            theta[i, k] += omega[i, k] * dt
+    return m2
+
+
+#: parallel kernels only from this many candidate pairs on: below, one thread is faster than
+#: starting a parallel region each call, and much faster on a loaded (shared) machine
+PARALLEL_MIN_PAIRS = 20_000
+
+_SERIAL = {"kick": _kick_serial, "drift": _drift_serial, "pairs": pair_forces_serial,
+           "sum": accumulate_serial, "friction": dry_friction_serial}
+_PARALLEL = {"kick": _kick, "drift": _drift, "pairs": pair_forces, "sum": accumulate,
+             "friction": dry_friction}
+
+
+class MCASolver(Solver):
+    """Movable cellular automata with the seed's pair laws (``mcaPairModel: "seed"``) or pair
+    springs calibrated from E and G (``"calibrated"``, :mod:`.calibration`)."""
+
+    name = "MCA"
+    #: None: parallel kernels from PARALLEL_MIN_PAIRS pairs on; 1: always serial; 2+: parallel
+    threads = None
+
+    # --- set-up -------------------------------------------------------------------------------
+
+    def init(self, state, spec, resume: bool = False) -> None:
+        super().init(state, spec, resume)
+        self.dim = state.dim
+        self.calibrated = spec["mcaPairModel"] == "calibrated"
+        mode = spec["mcaCollisions"]
+        self.collisions = mode in ("on", "always") or (mode == "auto" and not self.calibrated)
+        self.collide_always = mode == "always"
+        names = list(state.material_names)
+        self.shear_modulus = np.array([float(spec.materials[nm].shearModulus or 0.0)
+                                       for nm in names])
+        self.P = self._parameters(spec, names)
+        self.friction = bool(np.any(self.P[MU] != 0.0))
+        s_min = min(spec.materials[nm].sampleDistance for nm in names)
+        self.skin = SKIN_FACTOR * s_min
+        self.cutoff = float(self.P[RMAX].max()) + self.skin
+        n = state.n
+        ex = state.extra
+        for key, shape in (("omega", (n, 3)), ("theta", (n, 3)), ("torque", (n, 3))):
+            if key not in ex or ex[key].shape != shape:
+                ex[key] = np.zeros(shape)
+        if "inertia" not in ex or ex["inertia"].shape != (n,):
+            factor = 0.4 if self.dim == 3 else 0.5
+            ex["inertia"] = factor * state.m * state.radius ** 2
+        self._table = None
+        self._fixed_ref = None
+        self._sync(state)
+        have = links.TABLE in state.pairs and links.XREF in ex and \
+            ex[links.XREF].shape == state.x.shape
+        if not (resume and have):
+            self._rebuild(state)
+        self._dt_dirty = True
+        self._dt = math.inf
+        self._disp2 = 0.0
+        self.n_rebuilds = 0
+        self.n_collisions = 0
+        self.notes.append(self._describe(state))
+
+    def _parameters(self, spec, names) -> np.ndarray:
+        """The parameter block ``P[k, a, b]`` of :mod:`.forces` for the ordered material pairs."""
+        nm = len(names)
+        P = np.zeros((NPAR, nm, nm))
+        self.calibrations = {}
+        if self.calibrated:
+            for name in names:
+                m = spec.materials[name]
+                self.calibrations[name] = calibration.calibrate(
+                    m.youngsModulus, float(m.shearModulus or 0.0), m.poissonRatio,
+                    spec["samplingLattice"], self.dim, m.sampleDistance)
+        for a, na in enumerate(names):
+            for b, nb in enumerate(names):
+                pv = spec.pairs[(na, nb)]
+                rv = spec.pairs[(nb, na)]
+                P[ALPHA, a, b] = pv["ljpAlpha"]
+                P[SIGMA, a, b] = pv["contactedRadius"]
+                P[ETA, a, b] = pv["frictionEta"]
+                P[MU, a, b] = pv["dryFriction"]
+                # properties of the pair itself: mean of both directions
+                P[RMIN, a, b] = 0.5 * (pv["minLinkedRadius"] + rv["minLinkedRadius"])
+                P[RMAX, a, b] = 0.5 * (pv["maxLinkedRadius"] + rv["maxLinkedRadius"])
+                P[R0, a, b] = 0.5 * (pv["contactedRadius"] + rv["contactedRadius"])
+                P[YIELD, a, b] = 0.5 * (pv["yieldAngle"] + rv["yieldAngle"])
+                if self.calibrated:
+                    ca, cb = self.calibrations[na], self.calibrations[nb]
+                    P[KN, a, b] = calibration.series(ca.kn, cb.kn)
+                    P[KS, a, b] = calibration.series(ca.ks, cb.ks)
+        return P
+
+    def _describe(self, state) -> str:
+        t = state.pairs[links.TABLE]
+        parts = [f"MCA ({'calibrated' if self.calibrated else 'seed'} pair model, "
+                 f"{self.dim}D): {self.free} free automata, {t.nnz} candidate pairs "
+                 f"(Verlet cutoff {self.cutoff:.4g} m, skin {self.skin:.3g} m; pairs of two "
+                 "fixed automata skipped)",
+                 "collisions (eqs. 3.68-3.70) " + (("in every step of an overlap"
+                                                     if self.collide_always else "on contact")
+                                                    if self.collisions else "off"),
+                 "dry friction " + ("on" if self.friction else "off: no friction kernel")]
+        for name, c in self.calibrations.items():
+            parts.append(f"{name}: k_n = {c.kn:.4g}, k_s = {c.ks:.4g} "
+                         f"(lattice E_x = {c.E_x:.4g} Pa, G_xy = {c.G_xy:.4g} Pa, "
+                         f"nu_xy = {c.nu_xy:.3g})" + (f"; {c.note}" if c.note else ""))
+        return "; ".join(parts)
+
+    # --- pair list ----------------------------------------------------------------------------
+
+    def _sync(self, state) -> None:
+        """Refresh the index arrays when the state's arrays were replaced (load, permute)."""
+        table = state.pairs.get(links.TABLE)
+        if table is not None and table is self._table and state.fixed is self._fixed_ref:
+            return
+        self._fixed_ref = state.fixed
+        self.free_idx = np.flatnonzero(~state.fixed).astype(np.int64)
+        moving = state.fixed & np.any(state.v != 0.0, axis=1)
+        self.movers = np.flatnonzero(~state.fixed | moving).astype(np.int64)
+        self.inv_inertia = np.zeros(state.n)
+        inertia = state.extra["inertia"]
+        ok = inertia > 0.0
+        self.inv_inertia[ok] = 1.0 / inertia[ok]
+        if self.free_idx.size and np.any(~ok[self.free_idx]):
+            raise ValueError("every free automaton needs a moment of inertia > 0")
+        self.ftot = np.zeros((state.n, 3))
+        if table is not None:
+            normal = links.normalise(table)
+            if normal is not table:               # reordered: rebuild from the carried state
+                state.pairs[links.TABLE] = normal
+                self._table = normal
+                self._rebuild(state)
+                return
+            self._adopt(state, table)
+
+    def _adopt(self, state, table) -> None:
+        self._table = table
+        self._choose_kernels()
+        self.tstart, self.tpair, self.prow = links.transpose(table, state.n)
+        self.fpair = np.zeros((table.nnz, 12))
+        self.pgeo = np.zeros((table.nnz if self.friction else 0, 8))
+
+    def _choose_kernels(self) -> None:
+        nnz = self._table.nnz if self._table is not None else 0
+        parallel = self.threads > 1 if self.threads is not None else nnz >= PARALLEL_MIN_PAIRS
+        self._k = _PARALLEL if parallel else _SERIAL
+
+    def set_threads(self, threads: int | None) -> None:
+        """Force serial (1) or parallel (2 and more) kernels, or the automatic choice (None)."""
+        self.threads = threads
+        self._choose_kernels()
+
+    def _rebuild(self, state) -> None:
+        start, j = links.build_pairs(state.x, state.fixed, self.cutoff)
+        table = links.transfer(state.pairs.get(links.TABLE), start, j)
+        state.pairs[links.TABLE] = table
+        state.extra[links.XREF] = state.x.copy()
+        self._adopt(state, table)
+        self._dt_dirty = True
+
+    # --- the step -----------------------------------------------------------------------------
+
+    def kick(self, state, dt_half: float) -> None:
+        self._sync(state)
+        ex = state.extra
+        self._k["kick"](state.v, state.a, ex["omega"], ex["torque"], self.inv_inertia,
+                        self.free_idx, dt_half)
+
+    def drift(self, state, dt: float) -> None:
+        self._sync(state)
+        ex = state.extra
+        self._disp2 = self._k["drift"](state.x, state.v, ex["theta"], ex["omega"], self.movers,
+                                       self.free_idx, ex[links.XREF], dt)
+
+    def pre_step(self, state) -> None:
+        self._sync(state)
+        half = 0.5 * self.skin
+        if self._disp2 > half * half:
+            self._rebuild(state)
+            self.n_rebuilds += 1
+            self._disp2 = 0.0
+
+    def step(self, state) -> None:
+        self._sync(state)
+        t = self._table
+        ex = state.extra
+        f = t.fields
+        if self.collisions:
+            self.n_collisions += collide(state.x, state.v, state.m, state.fixed, state.material,
+                                         self.prow, t.j, f["contact"], self.P,
+                                         self.collide_always)
+        k = self._k
+        changes = k["pairs"](state.x, state.v, ex["omega"], state.radius, state.material,
+                             self.shear_modulus, t.start, t.j, f["linked"], f["contact"],
+                             f["gamma"], self.P, self.calibrated, state.dt, self.fpair,
+                             self.pgeo, self.friction)
+        k["sum"](self.fpair, t.start, self.tstart, self.tpair, self.free_idx, state.m,
+                 state.material, self.g, state.a, ex["torque"], self.ftot, self.friction)
+        if self.friction:
+            k["friction"](state.radius, state.material, t.start, t.j, self.tstart, self.tpair,
+                          self.prow, f["contact"], self.pgeo, self.free_idx, state.m,
+                          self.inv_inertia, self.P, self.ftot, state.dt, state.a, ex["torque"])
+        if changes:
+            self._dt_dirty = True
+
+    # --- time step and energy -----------------------------------------------------------------
+
+    def frequency_bound(self, state) -> tuple[float, float]:
+        """``(omega_max, c_max)`` [1/s]: bounds on the highest angular frequency and damping
+        rate of the linked pairs (see :func:`.forces.frequency_bound`)."""
+        self._sync(state)
+        t = self._table
+        lam, c = frequency_bound(t.start, t.j, t.fields["linked"], state.radius, state.material,
+                                 state.fixed, state.m, self.inv_inertia, self.shear_modulus,
+                                 self.P, self.calibrated, self.dim)
+        return math.sqrt(lam), c
+
+    def stable_dt(self, state) -> float:
+        """``C * 2 / (omega_max + c_max)`` [s] (infinite without links); see the module
+        docstring."""
+        if self._dt_dirty:
+            w, c = self.frequency_bound(state)
+            self._dt = math.inf if w + c <= 0.0 else \
+                self.spec["courantNumber"] * 2.0 / (w + c)
+            self._dt_dirty = False
+        return self._dt
+
+    def energy(self, state) -> dict:
+        """Energies [J]: translational and rotational kinetic energy of the free automata,
+        gravitational, elastic (the pair potentials of the links), total."""
+        self._sync(state)
+        out = super().energy(state)
+        free = ~state.fixed
+        ex = state.extra
+        rot = 0.5 * float(np.sum(ex["inertia"][free] * np.sum(ex["omega"][free] ** 2, axis=1)))
+        t = self._table
+        elastic = pair_energy(state.x, state.radius, state.material, self.shear_modulus,
+                              t.start, t.j, t.fields["linked"], t.fields["gamma"], self.P,
+                              self.calibrated)
+        out["rotational"] = rot
+        out["kinetic"] += rot
+        out["elastic"] = float(elastic)
+        out["total"] = out["kinetic"] + out["gravitational"] + out["elastic"]
+        return out

@@ -1,0 +1,455 @@
+"""The SPH solver: elastic solids, weakly compressible fluids, boundary particles, contact.
+
+One step (``chipsim.solvers.base``: kick - drift - pre_step - step - kick - post_step):
+
+- ``drift``: continuity density ``rho += drho/dt dt`` with ``drho/dt`` from the half-step
+  velocities and the positions before the drift (seed eq. 3.17), then ``x += v dt``;
+- ``pre_step``: Verlet neighbour list update (only when some particle moved more than half the
+  skin; only when fluids or contacts need it), then the boundary-particle collision response of
+  seed 4.2 for fluids;
+- ``step``: gravity per material, solid forces (``solid.py``: bonded pairs, no neighbour
+  search), penalty contact between bodies (``contact.py``), fluid density, pressure and forces
+  (``fluid.py``, PCISPH in ``pcisph.py``);
+- ``post_step``: plasticity and fracture of the seed solid model.
+
+Particle roles: ``SOLID`` (material kind "solid" or "rigid" with E > 0 and not a wall),
+``FLUID`` (kind "fluid", free), ``WALL`` (boundary particles, and fixed particles of materials
+that are not solids: floors, tools).
+
+Time step (``stable_dt``, ``timeStepMode`` "auto"), the smallest of
+
+- acoustic CFL: ``C s / (c + |v|max)`` with ``c`` the largest P-wave speed of the solids
+  ``sqrt((lambda + 2 mu)/rho)`` and reference sound speed of the WCSPH fluids (``C`` the
+  ``courantNumber``, ``s`` the smallest sample distance of the free materials);
+- force criterion (Monaghan 1992): ``0.25 sqrt(h / |a|max)``, ``h = H/2``;
+- viscous criterion (Morris et al. 1997): ``0.125 h^2 / nu``, ``nu = viscosity / density``;
+- contact: ``C sqrt(m_min / k_max)`` of the stiffest possible penalty contact.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from chipsim.errors import ProjectError
+from chipsim.neighbors import VerletList, neighbor_lists
+from chipsim.solvers.base import Solver
+from chipsim.solvers.sph import boundary as B
+from chipsim.solvers.sph import contact as C
+from chipsim.solvers.sph import fluid as FL
+from chipsim.solvers.sph import kernels as K
+from chipsim.solvers.sph.fluid import FLUID, SOLID, WALL
+from chipsim.solvers.sph.solid import make_solid_model
+from chipsim.solvers.sph.parallel import SERIAL_BELOW, twin
+from chipsim.solvers.timestep import p_wave_speed
+
+#: Verlet skin as a fraction of the list radius
+SKIN = 0.25
+_NCHUNK = 64
+
+
+@twin
+def max_speed_accel(v, a, fixed):
+    """``(max |v_i|, max |a_i| over free particles)`` [m/s, m/s^2]."""
+    n, d = v.shape
+    nchunk = min(_NCHUNK, n)
+    pv = np.zeros(max(nchunk, 1))
+    pa = np.zeros(max(nchunk, 1))
+    for c in prange(nchunk):
+        lo = c * n // nchunk
+        hi = (c + 1) * n // nchunk
+        bv = 0.0
+        ba = 0.0
+        for i in range(lo, hi):
+            s = 0.0
+            t = 0.0
+            for k in range(d):
+                s += v[i, k] * v[i, k]
+                t += a[i, k] * a[i, k]
+            if s > bv:
+                bv = s
+            if t > ba and not fixed[i]:
+                ba = t
+        pv[c] = bv
+        pa[c] = ba
+    return math.sqrt(pv.max()), math.sqrt(pa.max())
+
+
+@twin
+def _kick(v, a, fixed, dt_half):
+    """v_i += a_i dt/2 for free particles (as ``base.kick``)."""
+    n, d = v.shape
+    for i in prange(n):
+        if not fixed[i]:
+            for k in range(d):
+                v[i, k] += a[i, k] * dt_half
+
+
+@twin
+def _drift(x, v, dt):
+    """x_i += v_i dt for every particle (as ``base.drift``)."""
+    n, d = x.shape
+    for i in prange(n):
+        for k in range(d):
+            x[i, k] += v[i, k] * dt
+
+
+@twin
+def _gravity(a, material, fixed, g_by_material):
+    """a_i = -g(material_i) e_y for free particles, 0 for fixed (as ``base.gravity``)."""
+    n, d = a.shape
+    for i in prange(n):
+        for k in range(d):
+            a[i, k] = 0.0
+        if not fixed[i]:
+            a[i, 1] = -g_by_material[material[i]]
+
+
+@twin
+def _max_displacement2(x, x_ref):
+    """max_i |x_i - x_ref_i|^2 [m^2] (NaN if a position is not finite)."""
+    n, d = x.shape
+    nchunk = min(_NCHUNK, n)
+    pm = np.zeros(max(nchunk, 1))
+    for c in prange(nchunk):
+        lo = c * n // nchunk
+        hi = (c + 1) * n // nchunk
+        m = 0.0
+        for i in range(lo, hi):
+            s = 0.0
+            for k in range(d):
+                t = x[i, k] - x_ref[i, k]
+                s += t * t
+            if not (s <= m):
+                m = s
+        pm[c] = m
+    best = 0.0
+    for c in range(nchunk):
+        if not (pm[c] <= best):
+            best = pm[c]
+    return best
+
+
+def _groups(state, table) -> np.ndarray:
+    """Contact group of every particle: bodies joined by bonds (body + its clamps) merge."""
+    nb = int(state.body.max()) + 1 if state.n else 0
+    parent = list(range(nb))
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    if table is not None and table.nnz:
+        bi = state.body[table.rows()]
+        bj = state.body[table.j]
+        cross = bi != bj
+        for a, b in set(zip(bi[cross].tolist(), bj[cross].tolist())):
+            ra, rb = find(a), find(b)
+            if ra != rb:
+                parent[max(ra, rb)] = min(ra, rb)
+    root = np.array([find(a) for a in range(nb)], np.int32)
+    return root[state.body]
+
+
+class SPHSolver(Solver):
+    """SPH for elastic solids (``sphSolidModel``) and fluids (module docstring)."""
+
+    name = "SPH"
+
+    def init(self, state, spec, resume: bool = False) -> None:
+        super().init(state, spec, resume)
+        n, d = state.n, state.dim
+        self.H = float(spec["smoothingLength"])
+        kset = K.KERNEL_SETS[spec["sphKernel"]]
+        self.kernel_names = kset
+        self.kernel_codes = tuple(K.code(k) for k in kset)
+        mats = [spec.materials[name] for name in state.material_names]
+        kinds = np.array([m.kind for m in mats])
+        E = np.array([m.youngsModulus for m in mats], np.float64)
+        self.E = E
+        self.rho0 = np.array([m.density for m in mats], np.float64)
+        self.visc = np.array([m.viscosity for m in mats], np.float64)
+        mat = state.material
+
+        role = np.full(n, SOLID, np.int8)
+        role[kinds[mat] == "fluid"] = FLUID
+        wall = state.boundary | (state.fixed & (kinds[mat] != "solid"))
+        role[wall] = WALL
+        self.role = role
+        self.free = np.ascontiguousarray(~state.fixed)
+        self.V = np.ascontiguousarray(state.m / self.rho0[mat])
+        self.has_fluid = bool(np.any((role == FLUID) & self.free))
+
+        # fluid sound speed and solid P-wave speed per material
+        c0 = np.zeros(len(mats))
+        for k, m in enumerate(mats):
+            if m.kind == "fluid":
+                if spec["sphSoundSpeed"] is not None:
+                    c0[k] = spec["sphSoundSpeed"]
+                elif m.viscosityStiffness > 0:
+                    c0[k] = math.sqrt(m.viscosityStiffness / m.density)
+                elif np.any(mat[role == FLUID] == k):
+                    raise ProjectError(f"fluid '{m.name}' has no speed of sound: set "
+                                       "sphSoundSpeed or its viscosityStiffnessTable value "
+                                       "(bulk modulus)", key="sphSoundSpeed",
+                                       source=spec.source)
+            elif m.youngsModulus > 0:
+                c0[k] = p_wave_speed(m.youngsModulus, m.poissonRatio, m.density)
+        self.signal_speed_by_material = c0
+        self.c0 = np.ascontiguousarray(c0)
+
+        # solids
+        solid = (role == SOLID) & (E[mat] > 0)
+        inert = int(((role == SOLID) & (E[mat] <= 0) & self.free).sum())
+        if inert:
+            self.notes.append(f"{inert} free solid particles have Young's modulus 0: gravity only")
+        self.solid_model = None
+        if np.any(solid & self.free):
+            self.solid_model = make_solid_model(spec["sphSolidModel"], self, state, spec,
+                                                solid, resume)
+            self.notes += self.solid_model.notes
+        table = self.solid_model.table if self.solid_model is not None else None
+        self.group = np.ascontiguousarray(_groups(state, table))
+
+        # contact: free solid particles next to particles of another group (solid or wall)
+        can = np.zeros(n, np.int8)
+        can[role == SOLID] = 1
+        can[role == WALL] = 2
+        self.can_touch = can
+        touching = can > 0
+        groups_present = np.unique(self.group[touching]) if touching.any() else []
+        self.contact = bool(np.any((role == SOLID) & self.free)) and len(groups_present) > 1
+        self.kfac = float(spec["contactStiffness"])
+        self.zeta = float(spec["contactDamping"])
+
+        # neighbour search only where needed
+        self.verlet = None
+        if self.contact or self.has_fluid:
+            reach = max(self.H, 2.0 * float(state.radius.max()))
+            self.verlet = VerletList(reach, SKIN * reach)
+        else:
+            self.notes.append("no fluid and no contact between bodies: no neighbour search")
+
+        # fluids
+        self.eos = FL.TAIT if spec["equationOfState"] == "tait" else FL.LINEAR
+        self.clamp = bool(spec["clampNegativePressure"])
+        self.continuity = spec["densityMethod"] == "continuity"
+        self.pcisph = spec["pressureSolver"] == "pcisph"
+        self.av = (float(spec["artificialViscosityAlpha"]), float(spec["artificialViscosityBeta"]))
+        self.lap_mode = 0 if spec["viscosityLaplacian"] == "brookshaw" else 1
+        self.collisions = False
+        if self.has_fluid:
+            self._init_fluid(state, resume)
+        self.moved = np.zeros(n)
+
+        # time step data
+        free_mats = np.unique(mat[self.free]) if self.free.any() else np.array([], np.int64)
+        self.spacing = min((spec.materials[state.material_names[k]].sampleDistance
+                            for k in free_mats), default=self.spacing)
+        acoustic = [c0[k] for k in free_mats
+                    if not (self.pcisph and mats[k].kind == "fluid")]
+        self.speed = max(acoustic, default=0.0)
+        nu = [self.visc[k] / self.rho0[k] for k in free_mats if self.visc[k] > 0]
+        self.nu_max = max(nu, default=0.0)
+        self.contact_dt = math.inf
+        if self.contact:
+            free_solid = (role == SOLID) & self.free
+            m_min = float(state.m[free_solid].min())
+            e_max = float(E[mat[free_solid]].max())     # contacts use min(E_i, E_j)
+            d0_max = 2.0 * float(state.radius[touching].max())
+            k_max = self.kfac * e_max * d0_max ** (d - 2)
+            self.contact_dt = spec["courantNumber"] * math.sqrt(m_min / k_max)
+        self.has_gravity = bool(np.any(self.g))
+        if n < SERIAL_BELOW:
+            self.notes.append(f"{n} particles (< {SERIAL_BELOW}): serial kernels")
+        self.notes.append(f"SPH: kernel {spec['sphKernel']}, H = {self.H:g} m, "
+                          f"{int((role == SOLID).sum())} solid, {int((role == FLUID).sum())} "
+                          f"fluid, {int((role == WALL).sum())} wall particles"
+                          + (", contact between bodies" if self.contact else ""))
+
+    # --- fluids --------------------------------------------------------------------------------
+
+    def _init_fluid(self, state, resume: bool) -> None:
+        n = state.n
+        kw = self.kernel_codes[0]
+        if resume and "sph_boundary_volume" in state.extra:
+            self.Vb = state.extra["sph_boundary_volume"]
+        else:
+            start, index = neighbor_lists(state.x, self.H)
+            self.Vb = np.zeros(n)
+            B.boundary_volumes(state.x, self.role, start, index, kw, self.H, self.Vb)
+            # one calibration for the walls: the finest fluid against the finest wall material
+            fl_mats = np.unique(state.material[self.role == FLUID])
+            wl = self.role != FLUID
+            s_f = min(self.spec.materials[state.material_names[k]].sampleDistance for k in fl_mats)
+            s_w = 2.0 * float(state.radius[wl].min()) if wl.any() else s_f
+            # summation density needs the wall contribution to be density-consistent; the
+            # continuity form keeps the Akinci volumes (a stiffer, energy-consistent wall)
+            self.gamma = 1.0
+            if not self.continuity:
+                self.gamma = B.wall_calibration(self.kernel_names[0], self.H, s_f, s_w,
+                                                state.dim)
+            self.Vb *= self.gamma
+            state.extra["sph_boundary_volume"] = self.Vb
+        if "sph_pressure" not in state.extra:
+            state.extra["sph_pressure"] = np.zeros(n)
+        self.drho = np.zeros(n)
+        self.collisions = bool(np.any(state.boundary))
+        fluid = self.role == FLUID
+        if not resume:
+            state.rho[fluid] = self.rho0[state.material[fluid]]
+            if not self.continuity:
+                self._scale_fluid_masses(state)
+        self.notes.append(
+            f"fluid: {'continuity' if self.continuity else 'summation'} density, "
+            f"{'Tait' if self.eos == FL.TAIT else 'linear'} equation of state, "
+            f"{'PCISPH' if self.pcisph else 'WCSPH'}, c0 = "
+            + ", ".join(f"{self.c0[k]:.4g}" for k in np.unique(state.material[fluid])) + " m/s"
+            + ("; boundary-particle collisions (seed 4.2)" if self.collisions else "")
+            + (f"; wall volumes x {self.gamma:.3f} (flat-wall calibration)"
+               if getattr(self, "gamma", None) is not None else ""))
+
+    def _scale_fluid_masses(self, state) -> None:
+        """Summation density: scale the fluid masses so that the densest interior particle of
+        each fluid material starts exactly at its rest density (the lattice sum of the kernel
+        is not exactly one)."""
+        self.verlet.build(state.x)
+        fluid = self.role == FLUID
+        rho = state.rho
+        FL.summation_density(state.x, state.m, self.Vb, self.rho0, state.material, self.role,
+                             self.verlet.start, self.verlet.index, self.kernel_codes[0], self.H,
+                             rho)
+        near_wall = np.zeros(state.n, np.bool_)
+        rows = np.repeat(np.arange(state.n), np.diff(self.verlet.start))
+        np.logical_or.at(near_wall, rows, self.role[self.verlet.index] != FLUID)
+        for k in np.unique(state.material[fluid]):
+            sel = fluid & (state.material == k)
+            inner = sel & ~near_wall
+            ref = rho[inner].max() if inner.any() else rho[sel].max()
+            state.m[sel] *= self.rho0[k] / ref
+        self.verlet.invalidate()
+
+    def _fluid_density(self, state) -> None:
+        v = self.verlet
+        if not self.continuity:
+            FL.summation_density(state.x, state.m, self.Vb, self.rho0, state.material, self.role,
+                                 v.start, v.index, self.kernel_codes[0], self.H, state.rho)
+        FL.equation_of_state(state.rho, state.material, self.role, self.rho0, self.c0,
+                             self.eos, self.clamp, state.extra["sph_pressure"])
+
+    # --- the step ------------------------------------------------------------------------------
+
+    def _neighbours(self, state) -> None:
+        """Rebuild the Verlet list when some particle moved more than half the skin (the check
+        of ``VerletList.needs_rebuild``, with the serial/parallel twin kernel)."""
+        v = self.verlet
+        if v is None:
+            return
+        x = state.x
+        if v.x_ref is None or v.x_ref.shape != x.shape:
+            v.build(x)
+            return
+        m2 = _max_displacement2(x, v.x_ref)
+        limit = 0.5 * v.skin - 8.0 * np.finfo(np.float64).eps * v.cutoff
+        if not (m2 <= limit * limit) or limit <= 0.0:
+            v.build(x)             # raises SimulationError naming a non-finite particle
+
+    def kick(self, state, dt_half: float) -> None:
+        _kick(state.v, state.a, state.fixed, dt_half)
+
+    def drift(self, state, dt: float) -> None:
+        if self.has_fluid and self.continuity:
+            self._neighbours(state)
+            v = self.verlet
+            FL.continuity_rate(state.x, state.v, state.m, self.Vb, self.rho0, state.material,
+                               self.role, v.start, v.index, self.kernel_codes[1], self.H,
+                               self.drho)
+            FL.add_rate(state.rho, self.drho, self.role, dt)
+        _drift(state.x, state.v, dt)
+
+    def pre_step(self, state) -> None:
+        if self.verlet is None:
+            return
+        self._neighbours(state)
+        if self.collisions:
+            v = self.verlet
+            B.collide(state.x, state.v, state.normal, state.radius, self.role, state.boundary,
+                      self.free, v.start, v.index, self.H, self.moved)
+            self._neighbours(state)
+
+    def step(self, state) -> None:
+        if self.has_gravity:
+            _gravity(state.a, state.material, state.fixed, self.g)
+        else:
+            state.a[:] = 0.0
+        if self.solid_model is not None:
+            self.solid_model.forces(state)
+        if self.contact:
+            v = self.verlet
+            C.contact_forces(state.x, state.v, state.m, state.radius, self.group, self.can_touch,
+                             self.free, self.E, state.material, v.start, v.index, self.kfac,
+                             self.zeta, state.a)
+        if self.has_fluid:
+            if self.pcisph:
+                from chipsim.solvers.sph.pcisph import pcisph_pressure
+                pcisph_pressure(self, state)
+            else:
+                self._fluid_density(state)
+            self._fluid_forces(state)
+
+    def _fluid_forces(self, state) -> None:
+        v = self.verlet
+        FL.fluid_forces(state.x, state.v, state.m, state.rho, state.extra["sph_pressure"],
+                        self.Vb, state.material, self.role, self.free, self.rho0, self.c0,
+                        self.visc, v.start, v.index, self.kernel_codes[1], self.kernel_codes[2],
+                        self.lap_mode, self.av[0], self.av[1], self.H, state.a)
+
+    def post_step(self, state) -> None:
+        if self.solid_model is not None:
+            self.solid_model.post_step(state)
+
+    # --- time step and energy -----------------------------------------------------------------
+
+    def stable_dt(self, state) -> float:
+        """Smallest of the acoustic, force, viscous and contact bounds [s] (module docstring)."""
+        if state.n == 0:
+            return math.inf
+        vmax, amax = max_speed_accel(state.v, state.a, state.fixed)
+        C_ = self.spec["courantNumber"]
+        h = 0.5 * self.H
+        dt = math.inf
+        if self.speed + vmax > 0.0:
+            dt = C_ * self.spacing / (self.speed + vmax)
+        if amax > 0.0:
+            dt = min(dt, 0.25 * math.sqrt(h / amax))
+        if self.nu_max > 0.0:
+            dt = min(dt, 0.125 * h * h / self.nu_max)
+        return min(dt, self.contact_dt)
+
+    def energy(self, state) -> dict:
+        """Energies [J]: kinetic, gravitational, elastic (+ hourglass), contact, fluid
+        compression; ``total`` their sum."""
+        e = super().energy(state)
+        parts = {}
+        if self.solid_model is not None:
+            parts.update(self.solid_model.energy(state))
+        if self.contact:
+            self._neighbours(state)
+            out = np.zeros(state.n)
+            v = self.verlet
+            C.contact_energy(state.x, state.radius, self.group, self.can_touch, self.free,
+                             self.E, state.material, v.start, v.index, self.kfac, out)
+            parts["contact"] = float(out.sum())
+        if self.has_fluid:
+            out = np.zeros(state.n)
+            FL.fluid_energy(state.rho, state.m, state.material, self.role, self.rho0, self.c0,
+                            self.eos, out)
+            parts["fluid"] = float(out.sum())
+        e.update(parts)
+        e["elastic"] = parts.get("elastic", 0.0)
+        e["total"] = e["kinetic"] + e["gravitational"] + sum(parts.values())
+        return e
