@@ -178,10 +178,11 @@ PARAMS: list[Param] = [
           "mca", choices=("seed", "calibrated"), new=True),
     Param("mcaCollisions", "enum", "", "auto",
           "Elastic-collision velocity correction of approaching pairs closer than their "
-          "contactedRadius (seed eqs. 3.68-3.70): \"on\" (when a pair comes into contact), "
-          "\"always\" (in every step of an overlap, as the seed; feeds the overlap energy into "
-          "the motion), \"off\", or \"auto\" (\"on\" for the seed pair model, \"off\" for the "
-          "calibrated one, whose springs resist compression).",
+          "contactedRadius (seed eqs. 3.68-3.70): \"on\" (automata of different bodies, when "
+          "they come into contact, restitution from the overlap energy), \"always\" (every pair "
+          "in every step of an overlap, elastic, as the seed; feeds energy into the motion), "
+          "\"off\", or \"auto\" (\"on\" for the seed pair model, \"off\" for the calibrated "
+          "one, whose springs resist compression).",
           "mca", choices=("auto", "on", "always", "off"), new=True),
     # --- SPH (user guide 4.6) ---
     Param("smoothingLength", "float", "m", DERIVED,

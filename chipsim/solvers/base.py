@@ -25,7 +25,7 @@ from numba import njit, prange
 from chipsim.solvers import timestep
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def kick(v, a, fixed, dt_half):
     """v_i += a_i dt/2 for free particles. v, a: (n, d) [m/s], [m/s^2]; fixed: (n,) bool."""
     n, d = v.shape
@@ -35,7 +35,7 @@ def kick(v, a, fixed, dt_half):
                 v[i, k] += a[i, k] * dt_half
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def drift(x, v, dt):
     """x_i += v_i dt for every particle (fixed ones carry their prescribed velocity)."""
     n, d = x.shape
@@ -44,7 +44,7 @@ def drift(x, v, dt):
             x[i, k] += v[i, k] * dt
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def gravity(a, material, fixed, g_by_material):
     """a_i = -g(material_i) e_y for free particles, 0 for fixed. g_by_material: [m/s^2]."""
     n = a.shape[0]
@@ -55,7 +55,7 @@ def gravity(a, material, fixed, g_by_material):
             a[i, 1] = -g_by_material[material[i]]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def max_speed(v, fixed):
     """max |v_i| over all particles [m/s] (fixed ones included: a moving tool counts)."""
     n, d = v.shape

@@ -5,8 +5,8 @@ The seed's bar could not be compared with mechanics (its pair parameters had no 
 
 * a simply supported bar under its own weight settles to the Euler-Bernoulli mid-span deflection
   ``w = 5 q L^4 / (384 E I)`` within 10 %;
-* a cantilever's first period is ``2 pi / omega_1``, ``omega_1 = 1.8751^2 / L^2 sqrt(E I / (rho A))``,
-  within 5 %.
+* a cantilever's first period is ``2 pi / omega_1``,
+  ``omega_1 = 1.8751^2 / L^2 sqrt(E I / (rho A))``, within 5 %.
 
 Material: a rubber-like elastomer derived from the library's Rubber (rho = 3265 kg/m^3,
 nu = 0.49) with E = 10 MPa, so that the bar of the seed's cross-section (B = H = 2.2 mm) deflects
@@ -64,10 +64,10 @@ def test_simply_supported_bar_deflects_as_euler_bernoulli():
     y = 0.01
     bodies = [
         {"name": "bar", "geometry": box([0, y, 0], [nx * s, H, H], dim), "material": "BeamRubber"},
-        {"name": "pin", "geometry": box([-span / 2, y - H / 2 - s / 2, 0], [1.2 * s, 1.2 * s, H], dim),
-         "material": "Pin", "fixed": True},
-        {"name": "roller", "geometry": box([span / 2, y - H / 2 - s / 2, 0], [1.2 * s, 1.2 * s, H], dim),
-         "material": "Roller", "fixed": True}]
+        {"name": "pin", "material": "Pin", "fixed": True,
+         "geometry": box([-span / 2, y - H / 2 - s / 2, 0], [1.2 * s, 1.2 * s, H], dim)},
+        {"name": "roller", "material": "Roller", "fixed": True,
+         "geometry": box([span / 2, y - H / 2 - s / 2, 0], [1.2 * s, 1.2 * s, H], dim)}]
     sim = Simulation.from_dict(beam_project(dim, s, bodies))
     st = sim.state
     bar = sim.bodies[0]

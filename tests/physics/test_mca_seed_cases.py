@@ -6,6 +6,11 @@
   through the cube: 0.3 ms). The full run is benchmarks/mca_seed_cube.py.
 * 7.1.2 (Versuch 1) cube dropped on the floor stays whole; 7.1.3 (Versuch 1) cube dropped on a
   wedge stays whole and does not pierce it; 7.1.4 bar dropped on two obstacle blocks stays whole.
+  "Whole": no link of the body breaks and its extent changes less than 1 %. The landings are
+  sticky and springy, as the seed's law makes them: a link to the floor forms at r_min, where the
+  LJ potential is above its minimum, and the attraction turns that energy into motion (for the
+  bar 500 times its impact energy). The energy after the impact stays within the initial energy
+  plus what the new links brought (no numerical energy).
   The free fall before the impact is skipped: the body starts 50 um (the bar: 5 um) before its
   first link forms,
   with the speed the fall from the project's height gives (sqrt(2 g h)); CI runs the impact.
@@ -24,6 +29,7 @@ from scipy.spatial import cKDTree
 from chipsim import Simulation
 from chipsim.generator.scenes import build_scene
 from chipsim.project import parse_project
+from chipsim.solvers.mca.forces import ALPHA, RMIN, SIGMA, lj_energy
 
 PROJECTS = Path(__file__).resolve().parents[2] / "projects"
 G = 9.81
@@ -40,6 +46,22 @@ def internal_links(sim):
     rows = t.rows()
     own = ~s.fixed[rows] & ~s.fixed[t.j]
     return int(t.fields["linked"][own].sum())
+
+
+def landing_energy(sim):
+    """Energy the links to fixed automata brought in [J]: a link forms at r_min, where the LJ
+    potential (zero at its minimum r0) is U(r_min) > 0; the attraction turns it into motion. The
+    seed's truncated potential makes every landing sticky and springy; this is its budget."""
+    s = sim.state
+    t = s.pairs["mca"]
+    rows = t.rows()
+    P = sim.solver.P
+    total = 0.0
+    for p in np.flatnonzero(t.fields["linked"] & (s.fixed[rows] | s.fixed[t.j])):
+        a, b = s.material[rows[p]], s.material[t.j[p]]
+        total += 0.5 * (lj_energy(P[RMIN, a, b], P[ALPHA, a, b], P[SIGMA, a, b])
+                        + lj_energy(P[RMIN, a, b], P[ALPHA, b, a], P[SIGMA, b, a]))
+    return total
 
 
 def near_impact(d, gap=5e-5):
@@ -95,9 +117,9 @@ def test_cube_at_rest_stays_put():
 
 @pytest.mark.parametrize("mode, bound", [("on", 1e-4), ("always", None)])
 def test_collision_correction_on_contact_conserves_energy(mode, bound):
-    """Eqs. 3.68-3.70 applied when a pair comes into contact keep the cube's energy; applied in
-    every step of an overlap, as the seed did, they feed the overlap's potential energy back into
-    the motion (the figures of collisions.py's docstring)."""
+    """Eqs. 3.68-3.70 applied when automata of different bodies come into contact keep the
+    cube's energy; applied to every pair in every step of an overlap, as the seed did, they feed
+    the overlap's potential energy back into the motion (collisions.py's docstring)."""
     d = load("mca_cube_rest.json")
     d["mcaCollisions"] = mode
     d["frictionEtaTable"] = [{"material1": a, "material2": b, "value": 0.0}
@@ -123,18 +145,21 @@ def test_cube_dropped_on_the_floor_stays_whole():
     links0 = internal_links(sim)
     ext0 = np.ptp(s.x[free], axis=0)
     v0 = math.sqrt(2 * G * fall)
+    e0 = sim.energy()["total"]
     sim.run(until=1e-3)
     ext = np.ptp(s.x[free], axis=0)
     vy = s.v[free, 1].mean()
     t = s.pairs["mca"]
     rows = t.rows()
     to_floor = int(t.fields["linked"][s.fixed[rows] | s.fixed[t.j]].sum())
+    e1, budget = sim.energy()["total"], landing_energy(sim)
     print(f"cube drop: impact at {v0:.3f} m/s, after 1 ms mean v_y {vy:.3f} m/s, links to the "
-          f"floor {to_floor}, extent change {np.abs(ext / ext0 - 1).max():.2e}")
+          f"floor {to_floor}, extent change {np.abs(ext / ext0 - 1).max():.2e}, energy "
+          f"{e0:.4e} -> {e1:.4e} J (landing links bring {budget:.4e} J)")
     assert to_floor > 0                                    # it did hit the floor
     assert internal_links(sim) == links0                   # no link of the cube broke
     assert np.abs(ext / ext0 - 1).max() < 0.01             # still the same cube
-    assert np.abs(s.v[free]).max() < 10 * v0               # nothing flew off
+    assert e1 <= e0 + budget                               # no numerical energy
     # nothing went through the floor: no cube automaton closer than 0.8 r0 to a floor one
     assert s.x[free, 1].min() > s.x[s.fixed, 1].max() + 0.8 * 1.25e-3 * 0.9
 
@@ -177,15 +202,18 @@ def test_bar_dropped_on_two_obstacles_stays_whole():
     free = ~s.fixed
     links0 = internal_links(sim)
     v0 = math.sqrt(2 * G * fall)
+    e0 = sim.energy()["total"]
     sim.run(until=3e-4)
     t = s.pairs["mca"]
     rows = t.rows()
     to_obstacles = int(t.fields["linked"][s.fixed[rows] | s.fixed[t.j]].sum())
     vmax = np.abs(s.v[free]).max()
+    e1, budget = sim.energy()["total"], landing_energy(sim)
     print(f"bar: {sim.steps} steps of {sim.dt:.3e} s, impact {v0:.3f} m/s, links to the "
-          f"obstacles {to_obstacles}, largest speed {vmax:.3f} m/s")
+          f"obstacles {to_obstacles}, largest speed {vmax:.3f} m/s, energy {e0:.4e} -> "
+          f"{e1:.4e} J (landing links bring {budget:.4e} J)")
     assert to_obstacles > 0
     assert internal_links(sim) == links0
-    assert vmax < 10 * v0
+    assert e1 <= e0 + budget
     top = s.x[s.fixed, 1].max()
     assert s.x[free, 1].min() > top

@@ -59,9 +59,9 @@ def test_block_p_wave_speed():
     """In a block wider than long, the centre line sees the P-wave
     sqrt((lambda + 2 mu) / rho) before the lateral release arrives: within 2 %."""
     s, v0 = 1e-3, 0.01
-    sim = S.strip(0.06, 0.12, s, E=E, nu=NU, rho=RHO, velocity=[v0, 0.0], driver=4)
-    t = arrival_times(sim, [0.015, 0.045], s, v0, until=0.08 / C["p"], half_width=3 * s)
-    speed = 0.03 / (t[1] - t[0])
+    sim = S.strip(0.04, 0.08, s, E=E, nu=NU, rho=RHO, velocity=[v0, 0.0], driver=4)
+    t = arrival_times(sim, [0.01, 0.03], s, v0, until=0.05 / C["p"], half_width=3 * s)
+    speed = 0.02 / (t[1] - t[0])
     assert speed == pytest.approx(C["p"], rel=0.02)
     assert abs(speed / C["plane"] - 1) > 0.05          # and it is not the bar speed
 

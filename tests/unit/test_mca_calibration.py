@@ -58,7 +58,8 @@ def test_unit_cell_matches_bond_sum_over_sampled_lattice(lattice, d):
         b = x - x[i]
         r = np.linalg.norm(b, axis=1)
         nb = b[(r > 0.5 * s) & (r < 1.05 * s)]
-        assert nb.shape[0] == (12 if (lattice == "hcp" and d == 3) else (6 if lattice == "hcp" else 2 * d))
+        expected = 2 * d if lattice == "cubic" else (12 if d == 3 else 6)
+        assert nb.shape[0] == expected
         stretch = np.einsum("bi,ij,bj->b", nb, eps, nb) / s          # n . eps . n s
         energy += 0.5 * 0.5 * np.sum(stretch ** 2)                    # k_n = 1, half per end
     energy_density = energy / len(centre) / lattice_volume(s, lattice, d)

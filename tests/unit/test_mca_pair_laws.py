@@ -17,7 +17,7 @@ from chipsim.state import PairTable
 
 
 def ref_lj(r, alpha, sigma):
-    """Seed eq. 3.57 with n = 6, m = 12: alpha/sigma (n - m) ((r/sigma)^-(n+1) - (r/sigma)^-(m+1))."""
+    """Seed eq. 3.57, n = 6, m = 12: alpha/sigma (n-m) ((r/sigma)^-(n+1) - (r/sigma)^-(m+1))."""
     n, m = 6, 12
     return alpha / sigma * (n - m) * ((r / sigma) ** (-(n + 1)) - (r / sigma) ** (-(m + 1)))
 
@@ -103,8 +103,10 @@ def run_kernels(x, v, omega, radius, material, G, rows, cols, linked, gamma, P, 
     fpair = np.zeros((j.shape[0], 12))
     pgeo = np.zeros((j.shape[0], 8))
     fn = F.pair_forces_serial if serial else F.pair_forces
-    changes = fn(x, v, omega, radius, material, G, start, j, linked, contact, gamma, P,
-                 calibrated, dt, fpair, pgeo, True)
+    with np.errstate(divide="ignore"):
+        inv_shear = 1.0 / G
+    changes = fn(x, v, omega, radius, material, inv_shear, start, j, linked, contact, gamma,
+                 F.complete(P), calibrated, dt, fpair, pgeo, True)
     a = np.zeros_like(x)
     torque = np.zeros((n, 3))
     ftot = np.zeros((n, 3))
@@ -319,15 +321,18 @@ def test_symmetric_pairs_conserve_momentum_and_angular_momentum():
 # ---------------------------------------------------------------------------------------------
 
 
-def collision_setup(vi, vj, mi=1.0, mj=1.0, fixed_j=False, contact=0, r=0.9e-3):
+def collision_setup(vi, vj, mi=1.0, mj=1.0, fixed_j=False, contact=0, r=0.9e-3, linked=0,
+                    always=False, k=0.0):
     x = np.array([[0.0, 0.0, 0.0], [r, 0.0, 0.0]])
     v = np.array([vi, vj], dtype=np.float64)
     m = np.array([mi, mj])
     fixed = np.array([False, fixed_j])
     P = np.zeros((F.NPAR, 1, 1))
-    P[F.R0] = 1e-3
-    count = collide(x, v, m, fixed, np.zeros(2, np.int32), np.array([0]), np.array([1]),
-                    np.array([contact], np.int8), P, False)
+    P[F.R0] = P[F.SIGMA] = 1e-3
+    P[F.KN] = k
+    count = collide(x, v, m, fixed, np.zeros(2, np.int32), np.array([0, 1], np.int32),
+                    np.array([0]), np.array([1]),
+                    np.array([contact], np.int8), np.array([linked], np.int8), P, True, always)
     return v, count
 
 
@@ -351,6 +356,25 @@ def test_collision_conserves_momentum_and_energy():
 def test_collision_with_fixed_partner_reflects():
     v, _ = collision_setup([0.5, 0.2, 0.0], [0.0, 0.0, 0.0], fixed_j=True)
     np.testing.assert_allclose(v, [[-0.5, 0.2, 0.0], [0.0, 0.0, 0.0]], atol=1e-15)
+
+
+def test_restitution_takes_back_the_overshoot_energy():
+    """A linked pair entering contact has overshot r0 by 0.1 mm in a spring of k = 100 N/m:
+    0.5 mJ of potential energy; the rebound keeps 1 - 0.5 mJ / (mu u^2 / 2) of the normal
+    kinetic energy, so that kinetic plus potential energy are what they were at r0."""
+    k, u = 100.0, 1.0                       # mu = 1/2 kg, approach 2 m/s: 1 J normal energy
+    v, count = collision_setup([u, 0.2, 0.0], [-u, 0.0, 0.0], linked=1, k=k)
+    assert count == 1
+    du = 0.5 * k * 1e-4 ** 2
+    ke = 0.5 * (v[0] @ v[0] + v[1] @ v[1]) - 0.5 * 0.2 ** 2
+    assert ke + du == pytest.approx(0.5 * 2 * u * u, rel=1e-12)
+    assert v[0, 0] < 0 < v[1, 0] and v[0, 0] == pytest.approx(-v[1, 0])
+    # the seed's variant ("always") is elastic whatever the overlap
+    v, _ = collision_setup([u, 0.2, 0.0], [-u, 0.0, 0.0], linked=1, k=k, always=True)
+    np.testing.assert_allclose(v[:, 0], [-u, u], rtol=1e-15)
+    # deeper than the approach energy allows: the pair just stops approaching (e = 0)
+    v, _ = collision_setup([1e-4, 0.0, 0.0], [-1e-4, 0.0, 0.0], linked=1, k=k)
+    np.testing.assert_allclose(v[:, 0], 0.0, atol=1e-18)
 
 
 def test_no_collision_when_separating_apart_or_already_in_contact():
@@ -388,8 +412,10 @@ def friction_setup(slide, mu=0.5, dt=1e-6, weight=2.0):
     ftot = np.array([[0.0, -weight, 0.0], [0.0, 0.0, 0.0]])
     a = np.zeros((2, 3))
     torque = np.zeros((2, 3))
-    F.dry_friction(radius, material, start, j, tstart, tpair, prow, contact, pgeo,
-                   np.array([0]), m, inv_inertia, P, ftot, dt, a, torque)
+    fixed = np.array([False, True])
+    F.dry_friction(material, fixed, start, j, tstart, tpair, prow, contact, pgeo,
+                   np.array([0]), m, inv_inertia, P, ftot, dt, np.zeros(2, np.int64),
+                   np.zeros((1, 12)), a, torque)
     return a * m[:, None], torque, m, inv_inertia, dt
 
 
@@ -409,6 +435,36 @@ def test_dry_friction_never_reverses_slow_sliding():
     assert cap < 0.5 * 2.0
 
 
+def test_dry_friction_between_free_automata_is_equal_and_opposite():
+    """Both automata free, pressed together by 2 N and 1 N: the friction uses the mean pressing
+    force and acts equally and oppositely (momentum conserved), against the sliding."""
+    x = np.array([[0.0, 1e-3, 0.0], [0.0, 0.0, 0.0]])
+    v = np.array([[0.4, 0.0, 0.0], [-0.1, 0.0, 0.0]])
+    omega = np.zeros((2, 3))
+    radius = np.array([5e-4, 5e-4])
+    m = np.array([1e-3, 1e-3])
+    inv_inertia = 1.0 / (0.4 * m * radius ** 2)
+    P = np.zeros((F.NPAR, 1, 1))
+    P[F.MU] = 0.3
+    start = np.array([0, 1, 1], np.int64)
+    j = np.array([1], np.int64)
+    tstart, tpair, prow = transpose(PairTable(start, j), 2)
+    geo = F.sliding_velocity(x, v, omega, radius, 0, 1, 3)
+    pgeo = np.array([[geo[0], geo[1], geo[2], geo[4], geo[5], geo[6], geo[7], geo[8]]])
+    ftot = np.array([[0.0, -2.0, 0.0], [0.0, 1.0, 0.0]])       # 0 pushed down, 1 pushed up
+    a = np.zeros((2, 3))
+    torque = np.zeros((2, 3))
+    F.dry_friction(np.zeros(2, np.int32), np.zeros(2, bool), start, j, tstart, tpair, prow,
+                   np.ones(1, np.int8), pgeo, np.arange(2), m, inv_inertia, P, ftot, 1e-6,
+                   np.zeros(2, np.int64), np.zeros((1, 12)), a, torque)
+    force = a * m[:, None]
+    np.testing.assert_allclose(force[0], [-0.3 * 1.5, 0.0, 0.0], rtol=1e-12)
+    np.testing.assert_allclose(force[1], -force[0], rtol=1e-15)
+    # both torques turn the contact points against the sliding: same sign (as gears)
+    np.testing.assert_allclose(torque[0], [0.0, 0.0, -5e-4 * 0.45], rtol=1e-12)
+    np.testing.assert_allclose(torque[1], torque[0], rtol=1e-12)
+
+
 def test_dry_friction_needs_pressure():
     force, *_ = friction_setup(slide=1.0, weight=-2.0)       # pulled away from the partner
     np.testing.assert_array_equal(force, 0.0)
@@ -421,7 +477,8 @@ def test_frequency_bound_is_exact_for_one_spring():
     P[F.KN], P[F.R0] = k, 1e-3
     lam, c = F.frequency_bound(np.array([0, 1, 1], np.int64), np.array([1], np.int64),
                                np.ones(1, np.int8), np.array([5e-4, 5e-4]), np.zeros(2, np.int32),
-                               np.zeros(2, bool), np.array([m, m]), np.full(2, 1.0 / (0.4 * m * 25e-8)),
+                               np.zeros(2, bool), np.array([m, m]),
+                               np.full(2, 1.0 / (0.4 * m * 25e-8)),
                                np.array([0.0]), P, True, 3)
     assert math.sqrt(lam) == pytest.approx(math.sqrt(2 * k / m), rel=1e-14)
     assert c == 0.0

@@ -96,7 +96,10 @@ def free_block(model="seed", dim=3, **extra):
     rng = np.random.default_rng(5)
     s = sim.state
     s.v[:] = rng.normal(0, 0.05, s.v.shape)
-    s.extra["omega"][:, 2 if dim == 2 else slice(None)] = rng.normal(0, 50.0, (s.n,) if dim == 2 else (s.n, 3))
+    if dim == 2:
+        s.extra["omega"][:, 2] = rng.normal(0, 50.0, s.n)
+    else:
+        s.extra["omega"][:] = rng.normal(0, 50.0, (s.n, 3))
     return sim
 
 

@@ -119,3 +119,26 @@ def test_unknown_kernel_is_refused():
         K.w_array("cubik", [0.0], H, 2)
     with pytest.raises(ValueError, match="dim"):
         K.w_array("cubic", [0.0], H, 4)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("name", NAMES)
+def test_hot_loop_forms_equal_reference(name, dim):
+    """w_sig, dw_sig, dwr_sig (normalisation precomputed) equal w, dw, dw/r."""
+    from numba import njit
+
+    @njit
+    def evaluate(kind, r, H, dim, out):
+        s = K.sigma(kind, H, dim)
+        for i in range(r.shape[0]):
+            out[i, 0] = K.w_sig(kind, r[i], H, s)
+            out[i, 1] = K.dw_sig(kind, r[i], H, s)
+            out[i, 2] = K.dwr_sig(kind, r[i], H, s)
+
+    r = np.linspace(0.01, 1.2, 300) * H
+    out = np.zeros((r.size, 3))
+    evaluate(K.code(name), r, H, dim, out)
+    np.testing.assert_allclose(out[:, 0], K.w_array(name, r, H, dim), rtol=1e-12, atol=0)
+    d1 = K.dw_array(name, r, H, dim)
+    np.testing.assert_allclose(out[:, 1], d1, rtol=1e-12, atol=1e-12 * np.abs(d1).max())
+    np.testing.assert_allclose(out[:, 2], d1 / r, rtol=1e-12, atol=1e-12 * np.abs(d1 / r).max())

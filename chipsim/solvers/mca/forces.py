@@ -39,17 +39,20 @@ rescaled to its length), so it rotates with the pair.
 
 Viscous friction, contacted pairs (eq. 3.60): ``F_i = -eta_ij v_S`` [N] (eta in kg/s).
 
-Torques (eq. 3.67): ``K_i = q_i n x F_i``, ``K_j = -q_j n x F_j`` [N m] (the lever from each centre to
-the contact point, so the central force gives none).
+Torques (eq. 3.67): ``K_i = q_i n x F_i``, ``K_j = -q_j n x F_j`` [N m] (the lever from each
+centre to the contact point, so the central force gives none).
 
 Dry friction (eq. 3.64) needs the total force ``F_i`` on i and is applied after all pair forces
 (seed 6.6). Eq. 3.64 as printed, ``mu (dp . F_i) dp / r^2``, lies along the line of centres and
 would give the torque that seed 6.6 computes from it no lever; it is read here as the Coulomb
-friction it names: magnitude ``mu_ij N_ij`` with ``N_ij = max(0, n . F_i)`` the part of the total
-force pressing i onto j (that is ``|dp . F_i| / r`` of eq. 3.64), acting against the sliding
-velocity ``v_S`` of the contacted pair, and limited to half the force that stops i's sliding within
-the step, shared among i's frictional contacts (so friction never reverses the sliding: no
-chatter), with its torque by eq. 3.67.
+friction it names, between the two automata of a contacted pair: magnitude ``mu_ij N_ij`` with
+``N_ij`` the part of the total force pressing i onto j, ``max(0, n . F_i)`` (that is
+``|dp . F_i| / r`` of eq. 3.64), averaged with the same for j onto i ("analogously for j", 6.6;
+a fixed automaton has no force sum and only its free partner's counts), acting against the sliding
+velocity ``v_S``, equal and opposite on i and j (so it conserves momentum and only dissipates),
+limited to half the force that stops the pair's sliding within the step (shared among the
+frictional contacts of the busier automaton: friction never reverses the sliding, no chatter),
+with its torques by eq. 3.67.
 
 Direction-dependent tables: the force on i uses the values of the ordered material pair
 (material_i, material_j), the force on j those of (material_j, material_i). The link state, the
@@ -73,12 +76,19 @@ from chipsim.solvers.mca.links import link_rule
 LJ_M = 12
 LJ_N = 6
 
-# indices into the parameter block P[k, a, b]
-ALPHA, SIGMA, ETA, MU, KN, KS, RMIN, RMAX, R0, YIELD = range(10)
-NPAR = 10
+# indices into the parameter block P[k, a, b]; LJC = alpha (m - n) / sigma
+ALPHA, SIGMA, ETA, MU, KN, KS, RMIN, RMAX, R0, YIELD, LJC = range(11)
+NPAR = 11
 
 
-@njit(cache=True, inline="always")
+def complete(P: np.ndarray) -> np.ndarray:
+    """Fill the derived entries of a parameter block (``LJC = alpha (m - n) / sigma``); returns
+    ``P``."""
+    P[LJC] = P[ALPHA] * (LJ_M - LJ_N) / np.where(P[SIGMA] > 0.0, P[SIGMA], np.inf)
+    return P
+
+
+@njit(cache=True, nogil=True, inline="always")
 def lj_force(r, alpha, sigma):
     """Seed eq. 3.57 [N], positive = repulsive (m = 12, n = 6)."""
     s = sigma / r
@@ -87,7 +97,15 @@ def lj_force(r, alpha, sigma):
     return alpha * (LJ_M - LJ_N) / sigma * (s6 * s6 * s - s6 * s)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
+def _lj(coef, s):
+    """:func:`lj_force` with ``coef = alpha (m - n) / sigma`` and ``s = sigma / r``."""
+    s2 = s * s
+    s6 = s2 * s2 * s2
+    return coef * (s6 * s6 * s - s6 * s)
+
+
+@njit(cache=True, nogil=True, inline="always")
 def lj_energy(r, alpha, sigma):
     """Potential of :func:`lj_force` with U(sigma) = 0 [J]."""
     s = sigma / r
@@ -97,26 +115,26 @@ def lj_energy(r, alpha, sigma):
         + alpha * (LJ_M - LJ_N) ** 2 / (LJ_M * LJ_N)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def _vec(a, i, d):
     if d == 3:
         return a[i, 0], a[i, 1], a[i, 2]
     return a[i, 0], a[i, 1], 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def _cross(ax, ay, az, bx, by, bz):
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def pair_area(ri, rj, d):
     """Deformation area S_ij [m^2] (3D) or length [m] per metre depth (2D)."""
     w = 2.0 * min(ri, rj)
     return w * w if d == 3 else w
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def sliding_velocity(x, v, omega, radius, i, j, d):
     """``(nx, ny, nz, r, qi, qj, vsx, vsy, vsz)``: pair geometry and eq. 3.59 (i relative to j)."""
     xi0, xi1, xi2 = _vec(x, i, d)
@@ -140,20 +158,24 @@ def sliding_velocity(x, v, omega, radius, i, j, d):
             ux - un * nx + cx, uy - un * ny + cy, uz - un * nz + cz)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked, contact, gamma, P,
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _pair_row(i, x, v, omega, radius, material, inv_shear, start, j, linked, contact, gamma, P,
               calibrated, dt, fpair, pgeo, want_geo):
     """Row ``i`` of :func:`pair_forces`; returns the links made or broken in it."""
     d = x.shape[1]
     changes = 0
     mi = material[i]
+    xi0 = x[i, 0]
+    xi1 = x[i, 1]
+    xi2 = x[i, 2] if d == 3 else 0.0
+    ri = radius[i]
     for p in range(start[i], start[i + 1]):
         jj = j[p]
         mj = material[jj]
         was = linked[p]
-        dx = x[jj, 0] - x[i, 0]
-        dy = x[jj, 1] - x[i, 1]
-        dz = x[jj, 2] - x[i, 2] if d == 3 else 0.0
+        dx = x[jj, 0] - xi0
+        dy = x[jj, 1] - xi1
+        dz = x[jj, 2] - xi2 if d == 3 else 0.0
         r2 = dx * dx + dy * dy + dz * dz
         rmin = P[RMIN, mi, mj]
         r0 = P[R0, mi, mj]
@@ -163,7 +185,23 @@ def _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked,
             for k in range(12):
                 fpair[p, k] = 0.0
             continue
-        nx, ny, nz, r, qi, qj, sx, sy, sz = sliding_velocity(x, v, omega, radius, i, jj, d)
+        # geometry (eq. 3.58) and sliding velocity (eq. 3.59), as sliding_velocity()
+        r = math.sqrt(r2)
+        inv = 1.0 / r
+        nx, ny, nz = dx * inv, dy * inv, dz * inv
+        rj = radius[jj]
+        qi = 0.5 * r + (ri * ri - rj * rj) * 0.5 * inv
+        qj = r - qi
+        ux = v[i, 0] - v[jj, 0]
+        uy = v[i, 1] - v[jj, 1]
+        uz = v[i, 2] - v[jj, 2] if d == 3 else 0.0
+        un = ux * nx + uy * ny + uz * nz
+        cx, cy, cz = _cross(qi * omega[i, 0] + qj * omega[jj, 0],
+                            qi * omega[i, 1] + qj * omega[jj, 1],
+                            qi * omega[i, 2] + qj * omega[jj, 2], nx, ny, nz)
+        sx = ux - un * nx + cx
+        sy = uy - un * ny + cy
+        sz = uz - un * nz + cz
         now = link_rule(was, r, rmin, P[RMAX, mi, mj])
         if now != was:
             changes += 1
@@ -180,32 +218,32 @@ def _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked,
                 fn_i = P[KN, mi, mj] * (P[SIGMA, mi, mj] - r)
                 fn_j = P[KN, mj, mi] * (P[SIGMA, mj, mi] - r)
             else:
-                fn_i = lj_force(r, P[ALPHA, mi, mj], P[SIGMA, mi, mj])
-                fn_j = lj_force(r, P[ALPHA, mj, mi], P[SIGMA, mj, mi])
+                fn_i = _lj(P[LJC, mi, mj], P[SIGMA, mi, mj] * inv)
+                fn_j = _lj(P[LJC, mj, mi], P[SIGMA, mj, mi] * inv)
             fix, fiy, fiz = -fn_i * nx, -fn_i * ny, -fn_i * nz
             fjx, fjy, fjz = fn_j * nx, fn_j * ny, fn_j * nz
             # deformation angle: rotate into the tangent plane, then grow (eq. 3.61)
             g0, g1, g2 = gamma[p, 0], gamma[p, 1], gamma[p, 2]
-            gl = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-            if gl > 0.0:
+            gl2 = g0 * g0 + g1 * g1 + g2 * g2
+            if gl2 > 0.0:
                 gn = g0 * nx + g1 * ny + g2 * nz
                 g0 -= gn * nx
                 g1 -= gn * ny
                 g2 -= gn * nz
-                gt = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-                if gt > 0.0:
-                    f = gl / gt
+                gt2 = g0 * g0 + g1 * g1 + g2 * g2
+                if gt2 > 0.0:
+                    f = math.sqrt(gl2 / gt2)
                     g0 *= f
                     g1 *= f
                     g2 *= f
-            step = dt / r
+            step = dt * inv
             g0 += sx * step
             g1 += sy * step
             g2 += sz * step
-            gl = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+            gl2 = g0 * g0 + g1 * g1 + g2 * g2
             gy = P[YIELD, mi, mj]
-            if gl > gy:                 # eq. 3.63: the angle stops at the yield angle
-                f = gy / gl
+            if gl2 > gy * gy:           # eq. 3.63: the angle stops at the yield angle
+                f = gy / math.sqrt(gl2)
                 g0 *= f
                 g1 *= f
                 g2 *= f
@@ -216,9 +254,9 @@ def _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked,
                 ksi = P[KS, mi, mj] * r
                 ksj = P[KS, mj, mi] * r
             else:
-                gi, gj = shear_modulus[mi], shear_modulus[mj]
-                gij = r / (qi / gi + qj / gj) if gi > 0.0 and gj > 0.0 else 0.0
-                ksi = ksj = gij * pair_area(radius[i], radius[jj], d)
+                # G_ij S_ij, G_ij = r / (q_i / G_i + q_j / G_j) (0 if either G is 0)
+                ksi = ksj = r / (qi * inv_shear[mi] + qj * inv_shear[mj]) * \
+                    pair_area(ri, rj, d)
             fix -= ksi * g0
             fiy -= ksi * g1
             fiz -= ksi * g2
@@ -262,37 +300,37 @@ def _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked,
     return changes
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def pair_forces(x, v, omega, radius, material, shear_modulus, start, j, linked, contact, gamma,
+@njit(cache=True, nogil=True, parallel=True, error_model="numpy")
+def pair_forces(x, v, omega, radius, material, inv_shear, start, j, linked, contact, gamma,
                 P, calibrated, dt, fpair, pgeo, want_geo):
     """Update link states and deformation angles, and write every pair's forces and torques.
 
     ``fpair[p] = (F_i, F_j, K_i, K_j)`` for pair ``p`` of row ``i`` with partner ``j[p]``;
     ``linked``, ``gamma`` are updated in place (eqs. 3.48-3.63), ``contact`` set to
     ``r < r0``; with ``want_geo`` contacted pairs also get ``pgeo[p] = (n, q_i, q_j, v_S)``
-    (``(nnz, 8)``, for the dry friction pass). ``shear_modulus: (nmat,)``
-    [Pa]; ``dt`` [s] the step over which ``v_S`` acts. Returns the number of links made or
+    (``(nnz, 8)``, for the dry friction pass). ``inv_shear: (nmat,)`` 1 / G [1/Pa] (inf for
+    G = 0); ``dt`` [s] the step over which ``v_S`` acts. Returns the number of links made or
     broken. Parallel over rows; each writes only its own pairs.
     """
     changes = 0
     for i in prange(start.shape[0] - 1):
-        changes += _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked,
+        changes += _pair_row(i, x, v, omega, radius, material, inv_shear, start, j, linked,
                              contact, gamma, P, calibrated, dt, fpair, pgeo, want_geo)
     return changes
 
 
-@njit(cache=True, error_model="numpy")
-def pair_forces_serial(x, v, omega, radius, material, shear_modulus, start, j, linked, contact,
+@njit(cache=True, nogil=True, error_model="numpy")
+def pair_forces_serial(x, v, omega, radius, material, inv_shear, start, j, linked, contact,
                        gamma, P, calibrated, dt, fpair, pgeo, want_geo):
     """:func:`pair_forces` on one thread (small problems: no parallel start-up)."""
     changes = 0
     for i in range(start.shape[0] - 1):
-        changes += _pair_row(i, x, v, omega, radius, material, shear_modulus, start, j, linked,
+        changes += _pair_row(i, x, v, omega, radius, material, inv_shear, start, j, linked,
                              contact, gamma, P, calibrated, dt, fpair, pgeo, want_geo)
     return changes
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _accumulate_one(i, fpair, start, tstart, tpair, m, material, g, a, torque, ftot, want_total):
     d = a.shape[1]
     fx = fy = fz = 0.0
@@ -328,7 +366,7 @@ def _accumulate_one(i, fpair, start, tstart, tpair, m, material, g, a, torque, f
         ftot[i, 2] = fz
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, nogil=True, parallel=True, error_model="numpy")
 def accumulate(fpair, start, tstart, tpair, free, m, material, g, a, torque, ftot, want_total):
     """Sum the pair forces and torques of every free particle (eqs. 3.65, 3.66):
     ``a = F / m - g e_y`` [m/s^2], ``torque = K`` [N m]; with ``want_total`` also
@@ -339,7 +377,7 @@ def accumulate(fpair, start, tstart, tpair, free, m, material, g, a, torque, fto
                         want_total)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def accumulate_serial(fpair, start, tstart, tpair, free, m, material, g, a, torque, ftot,
                       want_total):
     """:func:`accumulate` on one thread."""
@@ -348,88 +386,139 @@ def accumulate_serial(fpair, start, tstart, tpair, free, m, material, g, a, torq
                         want_total)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _friction_one(i, radius, material, start, tstart, tpair, prow, j, contact, pgeo, m,
-                  inv_inertia, P, ftot, dt, a, torque):
-    """Dry friction on free automaton ``i`` from all its contacted partners (module docstring)."""
-    d = a.shape[1]
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _count_one(i, start, tstart, tpair, j, prow, material, contact, P, count):
     mi = material[i]
-    fx, fy, fz = ftot[i, 0], ftot[i, 1], ftot[i, 2]
-    sx = sy = sz = 0.0
-    kx = ky = kz = 0.0
-    contacts = 0
-    cap = 0.0
-    for sweep in range(2):          # count the frictional contacts, then apply
-        for side in range(2):
-            lo = start[i] if side == 0 else tstart[i]
-            hi = start[i + 1] if side == 0 else tstart[i + 1]
-            for t in range(lo, hi):
-                p = t if side == 0 else tpair[t]
-                if not contact[p]:
-                    continue
-                mu = P[MU, mi, material[j[p] if side == 0 else prow[p]]]
-                if mu == 0.0:
-                    continue
-                if sweep == 0:
-                    contacts += 1
-                    continue
-                # seen from i: n from i to the partner, lever q, sliding of i relative to it
-                sgn = 1.0 if side == 0 else -1.0
-                nx, ny, nz = sgn * pgeo[p, 0], sgn * pgeo[p, 1], sgn * pgeo[p, 2]
-                q = pgeo[p, 3] if side == 0 else pgeo[p, 4]
-                vx, vy, vz = sgn * pgeo[p, 5], sgn * pgeo[p, 6], sgn * pgeo[p, 7]
-                press = nx * fx + ny * fy + nz * fz
-                vs = math.sqrt(vx * vx + vy * vy + vz * vz)
-                if press <= 0.0 or vs == 0.0:
-                    continue
-                f = min(mu * press, cap * vs)
-                c = -f / vs
-                gx, gy, gz = c * vx, c * vy, c * vz
-                tx, ty, tz = _cross(nx, ny, nz, gx, gy, gz)
-                sx += gx
-                sy += gy
-                sz += gz
-                kx += q * tx
-                ky += q * ty
-                kz += q * tz
-        if contacts == 0:
-            return
-        # half the force that stops i's sliding in one step (translation + spin), shared
-        ri = radius[i]
-        cap = 0.5 * m[i] / (dt * contacts * (1.0 + m[i] * ri * ri * inv_inertia[i]))
+    c = 0
+    for p in range(start[i], start[i + 1]):
+        if contact[p] and P[MU, mi, material[j[p]]] != 0.0:
+            c += 1
+    for t in range(tstart[i], tstart[i + 1]):
+        p = tpair[t]
+        if contact[p] and P[MU, material[prow[p]], mi] != 0.0:
+            c += 1
+    count[i] = c
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _friction_row(i, material, fixed, m, inv_inertia, start, j, contact, pgeo, P, ftot, count,
+                  dt, fpair):
+    """Dry friction of the contacted pairs of row ``i`` into ``fpair`` (zero elsewhere)."""
+    mi = material[i]
+    for p in range(start[i], start[i + 1]):
+        for k in range(12):
+            fpair[p, k] = 0.0
+        jj = j[p]
+        mj = material[jj]
+        mu_i = P[MU, mi, mj]
+        mu_j = P[MU, mj, mi]
+        if not contact[p] or (mu_i == 0.0 and mu_j == 0.0):
+            continue
+        nx, ny, nz = pgeo[p, 0], pgeo[p, 1], pgeo[p, 2]
+        qi, qj = pgeo[p, 3], pgeo[p, 4]
+        sx, sy, sz = pgeo[p, 5], pgeo[p, 6], pgeo[p, 7]
+        vs = math.sqrt(sx * sx + sy * sy + sz * sz)
+        if vs == 0.0:
+            continue
+        # pressing forces: of i onto j (along n) and of j onto i (along -n); mean of the sides
+        # that are free (a fixed automaton has no force sum)
+        press = 0.0
+        sides = 0
+        if not fixed[i]:
+            press += mu_i * max(0.0, nx * ftot[i, 0] + ny * ftot[i, 1] + nz * ftot[i, 2])
+            sides += 1
+        if not fixed[jj]:
+            press += mu_j * max(0.0, -(nx * ftot[jj, 0] + ny * ftot[jj, 1] + nz * ftot[jj, 2]))
+            sides += 1
+        press /= sides
+        # sliding response to a unit friction impulse (translation and spin of both)
+        resp = 0.0
+        if not fixed[i]:
+            resp += 1.0 / m[i] + qi * qi * inv_inertia[i]
+        if not fixed[jj]:
+            resp += 1.0 / m[jj] + qj * qj * inv_inertia[jj]
+        share = max(count[i], count[jj], 1)
+        f = min(press, 0.5 * vs / (dt * resp * share))
+        c = -f / vs
+        gx, gy, gz = c * sx, c * sy, c * sz           # on i; -g on j
+        tx, ty, tz = _cross(nx, ny, nz, gx, gy, gz)
+        fpair[p, 0] = gx
+        fpair[p, 1] = gy
+        fpair[p, 2] = gz
+        fpair[p, 3] = -gx
+        fpair[p, 4] = -gy
+        fpair[p, 5] = -gz
+        fpair[p, 6] = qi * tx                          # K_i = q_i n x F_i
+        fpair[p, 7] = qi * ty
+        fpair[p, 8] = qi * tz
+        fpair[p, 9] = qj * tx                          # K_j = -q_j n x (-F_i)
+        fpair[p, 10] = qj * ty
+        fpair[p, 11] = qj * tz
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _add_one(i, fpair, start, tstart, tpair, m, a, torque):
+    d = a.shape[1]
+    fx = fy = fz = kx = ky = kz = 0.0
+    for p in range(start[i], start[i + 1]):
+        fx += fpair[p, 0]
+        fy += fpair[p, 1]
+        fz += fpair[p, 2]
+        kx += fpair[p, 6]
+        ky += fpair[p, 7]
+        kz += fpair[p, 8]
+    for t in range(tstart[i], tstart[i + 1]):
+        p = tpair[t]
+        fx += fpair[p, 3]
+        fy += fpair[p, 4]
+        fz += fpair[p, 5]
+        kx += fpair[p, 9]
+        ky += fpair[p, 10]
+        kz += fpair[p, 11]
     inv_m = 1.0 / m[i]
-    a[i, 0] += sx * inv_m
-    a[i, 1] += sy * inv_m
+    a[i, 0] += fx * inv_m
+    a[i, 1] += fy * inv_m
     if d == 3:
-        a[i, 2] += sz * inv_m
+        a[i, 2] += fz * inv_m
     torque[i, 0] += kx
     torque[i, 1] += ky
     torque[i, 2] += kz
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def dry_friction(radius, material, start, j, tstart, tpair, prow, contact, pgeo, free, m,
-                 inv_inertia, P, ftot, dt, a, torque):
+@njit(cache=True, nogil=True, parallel=True, error_model="numpy")
+def dry_friction(material, fixed, start, j, tstart, tpair, prow, contact, pgeo, free, m,
+                 inv_inertia, P, ftot, dt, count, fpair, a, torque):
     """Add the dry friction of every contacted pair (``contact`` and ``pgeo`` of the force pass;
     eq. 3.64, see the module docstring) to ``a`` [m/s^2] and ``torque`` [N m] of the free
-    particles. The force is limited to half the one that stops the sliding of i in one step,
-    ``m_i |v_S| / (dt (1 + m_i r_i^2 / J_i))``, shared among its frictional contacts. Parallel
-    over particles."""
+    automata; ``count: (n,)`` and ``fpair`` are work arrays. Equal and opposite on the two
+    automata of a pair (momentum is conserved, the power ``-f |v_S|`` is never positive). The
+    force is limited to half the one that stops the pair's sliding in one step, shared among the
+    frictional contacts of its busier automaton. Three parallel passes (count, pairs, sums)."""
+    n = start.shape[0] - 1
+    for i in prange(n):
+        _count_one(i, start, tstart, tpair, j, prow, material, contact, P, count)
+    for i in prange(n):
+        _friction_row(i, material, fixed, m, inv_inertia, start, j, contact, pgeo, P, ftot,
+                      count, dt, fpair)
     for f in prange(free.shape[0]):
-        _friction_one(free[f], radius, material, start, tstart, tpair, prow, j, contact, pgeo, m,
-                      inv_inertia, P, ftot, dt, a, torque)
+        _add_one(free[f], fpair, start, tstart, tpair, m, a, torque)
 
 
-@njit(cache=True, error_model="numpy")
-def dry_friction_serial(radius, material, start, j, tstart, tpair, prow, contact, pgeo, free, m,
-                        inv_inertia, P, ftot, dt, a, torque):
+@njit(cache=True, nogil=True, error_model="numpy")
+def dry_friction_serial(material, fixed, start, j, tstart, tpair, prow, contact, pgeo, free, m,
+                        inv_inertia, P, ftot, dt, count, fpair, a, torque):
     """:func:`dry_friction` on one thread."""
+    n = start.shape[0] - 1
+    for i in range(n):
+        _count_one(i, start, tstart, tpair, j, prow, material, contact, P, count)
+    for i in range(n):
+        _friction_row(i, material, fixed, m, inv_inertia, start, j, contact, pgeo, P, ftot,
+                      count, dt, fpair)
     for f in range(free.shape[0]):
-        _friction_one(free[f], radius, material, start, tstart, tpair, prow, j, contact, pgeo, m,
-                      inv_inertia, P, ftot, dt, a, torque)
+        _add_one(free[f], fpair, start, tstart, tpair, m, a, torque)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def pair_energy(x, radius, material, shear_modulus, start, j, linked, gamma, P, calibrated):
     """Elastic energy of the linked pairs [J]: central potential (LJ with U(sigma) = 0, or
     ``k_n (r - r0)^2 / 2``) plus shear ``G_ij S_ij r gamma^2 / 2`` (or ``k_s r^2 gamma^2 / 2``);
@@ -468,7 +557,7 @@ def pair_energy(x, radius, material, shear_modulus, start, j, linked, gamma, P, 
     return total
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def frequency_bound(start, j, linked, radius, material, fixed, m, inv_inertia, shear_modulus,
                     P, calibrated, d):
     """Upper bounds ``(lambda, c)`` on the largest squared angular frequency [1/s^2] and the

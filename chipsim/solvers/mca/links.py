@@ -42,7 +42,7 @@ TABLE = "mca"
 XREF = "mca_xref"
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def link_rule(linked, r, r_min, r_max):
     """New link state (0/1) of a pair at distance ``r`` [m] (eqs. 3.48 and 3.50)."""
     if linked:
@@ -50,7 +50,7 @@ def link_rule(linked, r, r_min, r_max):
     return 1 if r <= r_min else 0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _filter_fixed(start, index, fixed):
     """CSR without the pairs whose two particles are both fixed: ``(start, index)``."""
     n = start.shape[0] - 1
@@ -74,7 +74,7 @@ def _filter_fixed(start, index, fixed):
     return out_start, out
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, nogil=True, parallel=True)
 def _match(old_start, old_j, start, j):
     """For every pair of ``(start, j)`` the index of the same pair in ``(old_start, old_j)``, or
     -1 (rows of both sorted by ``j``). Parallel over rows, each writing its own pairs."""
@@ -92,7 +92,7 @@ def _match(old_start, old_j, start, j):
     return src
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _transpose(start, j, n):
     """For every particle the pairs where it is the partner ``j``: ``(tstart, tpair)`` CSR,
     pair indices ascending; and ``prow``, the row (first particle) of every pair."""
@@ -113,7 +113,7 @@ def _transpose(start, j, n):
     return tstart, tpair, prow
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _sorted_rows(start, j):
     """True when every row of the CSR is strictly ascending (as :func:`transfer` needs)."""
     n = start.shape[0] - 1

@@ -28,8 +28,12 @@ Time step (``stable_dt``): ``dt = C * 2 / (omega_max + c_max)`` with ``C`` the c
 (translations and rotations, Gershgorin, see :func:`.forces.frequency_bound`; for one spring
 between two masses it is exact, ``omega = sqrt(2 k / m)``, so ``dt = C sqrt(2 m / k)``) and
 ``c_max`` the bound on the viscous damping rate. Leapfrog is stable for ``dt < 2 / omega``, so
-``C < 1`` is the margin. It depends only on the links, masses and pair parameters, is recomputed
-when links are made or broken, and stays the same after a resume.
+``C < 1`` is the margin (C means what it means in the acoustic CFL condition: for a chain of
+springs ``C * 2 / omega_max = C h / c``). It depends only on the links, masses and pair
+parameters, is recomputed when links are made or broken, and stays the same after a resume.
+The bound is conservative: for the seed's steel cube (7.1.1) ``2 / omega_max = 1.35e-7 s`` while
+runs with random initial velocities stay stable up to about 2e-7 s and grow from 2.5e-7 s on;
+the default C = 0.25 gives 3.4e-8 s there, the seed's fixed 1e-7 s is C = 0.74 (and warned about).
 """
 
 from __future__ import annotations
@@ -43,15 +47,15 @@ from chipsim.solvers.base import Solver
 from chipsim.solvers.mca import calibration, links
 from chipsim.solvers.mca.collisions import collide
 from chipsim.solvers.mca.forces import (ALPHA, ETA, KN, KS, MU, NPAR, R0, RMAX, RMIN, SIGMA,
-                                        YIELD, accumulate, accumulate_serial, dry_friction,
-                                        dry_friction_serial, frequency_bound, pair_energy,
-                                        pair_forces, pair_forces_serial)
+                                        YIELD, accumulate, accumulate_serial, complete,
+                                        dry_friction, dry_friction_serial, frequency_bound,
+                                        pair_energy, pair_forces, pair_forces_serial)
 
 #: Verlet skin of the pair list, as a fraction of the smallest sample distance
 SKIN_FACTOR = 0.2
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _kick_one(i, v, a, omega, torque, inv_inertia, dth):
     for k in range(v.shape[1]):
         v[i, k] += a[i, k] * dth
@@ -60,20 +64,20 @@ def _kick_one(i, v, a, omega, torque, inv_inertia, dth):
         omega[i, k] += torque[i, k] * s
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, nogil=True, parallel=True, error_model="numpy")
 def _kick(v, a, omega, torque, inv_inertia, free, dth):
     """``v += a dt/2``, ``omega += K / J dt/2`` for the free automata ``free: (nf,)``."""
     for f in prange(free.shape[0]):
         _kick_one(free[f], v, a, omega, torque, inv_inertia, dth)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _kick_serial(v, a, omega, torque, inv_inertia, free, dth):
     for f in range(free.shape[0]):
         _kick_one(free[f], v, a, omega, torque, inv_inertia, dth)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _drift_one(i, x, v, xref, dt):
     s = 0.0
     for k in range(x.shape[1]):
@@ -83,7 +87,7 @@ def _drift_one(i, x, v, xref, dt):
     return s
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, nogil=True, parallel=True, error_model="numpy")
 def _drift(x, v, theta, omega, movers, free, xref, dt):
     """``x += v dt`` for ``movers`` (free and moving fixed automata), ``theta += omega dt`` for
     the free ones; returns ``max |x - xref|^2`` over the movers [m^2]."""
@@ -97,7 +101,7 @@ def _drift(x, v, theta, omega, movers, free, xref, dt):
     return m2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _drift_serial(x, v, theta, omega, movers, free, xref, dt):
     m2 = 0.0
     for f in range(movers.shape[0]):
@@ -139,6 +143,8 @@ class MCASolver(Solver):
         names = list(state.material_names)
         self.shear_modulus = np.array([float(spec.materials[nm].shearModulus or 0.0)
                                        for nm in names])
+        with np.errstate(divide="ignore"):
+            self.inv_shear = 1.0 / self.shear_modulus          # inf for G = 0: no shear force
         self.P = self._parameters(spec, names)
         self.friction = bool(np.any(self.P[MU] != 0.0))
         s_min = min(spec.materials[nm].sampleDistance for nm in names)
@@ -194,7 +200,7 @@ class MCASolver(Solver):
                     ca, cb = self.calibrations[na], self.calibrations[nb]
                     P[KN, a, b] = calibration.series(ca.kn, cb.kn)
                     P[KS, a, b] = calibration.series(ca.ks, cb.ks)
-        return P
+        return complete(P)
 
     def _describe(self, state) -> str:
         t = state.pairs[links.TABLE]
@@ -203,7 +209,8 @@ class MCASolver(Solver):
                  f"(Verlet cutoff {self.cutoff:.4g} m, skin {self.skin:.3g} m; pairs of two "
                  "fixed automata skipped)",
                  "collisions (eqs. 3.68-3.70) " + (("in every step of an overlap"
-                                                     if self.collide_always else "on contact")
+                                                     if self.collide_always else
+                                                     "between bodies, on contact")
                                                     if self.collisions else "off"),
                  "dry friction " + ("on" if self.friction else "off: no friction kernel")]
         for name, c in self.calibrations.items():
@@ -230,6 +237,7 @@ class MCASolver(Solver):
         if self.free_idx.size and np.any(~ok[self.free_idx]):
             raise ValueError("every free automaton needs a moment of inertia > 0")
         self.ftot = np.zeros((state.n, 3))
+        self.count = np.zeros(state.n, np.int64)
         if table is not None:
             normal = links.normalise(table)
             if normal is not table:               # reordered: rebuild from the carried state
@@ -293,19 +301,21 @@ class MCASolver(Solver):
         f = t.fields
         if self.collisions:
             self.n_collisions += collide(state.x, state.v, state.m, state.fixed, state.material,
-                                         self.prow, t.j, f["contact"], self.P,
-                                         self.collide_always)
+                                         state.body, self.prow, t.j, f["contact"], f["linked"],
+                                         self.P,
+                                         self.calibrated, self.collide_always)
         k = self._k
         changes = k["pairs"](state.x, state.v, ex["omega"], state.radius, state.material,
-                             self.shear_modulus, t.start, t.j, f["linked"], f["contact"],
+                             self.inv_shear, t.start, t.j, f["linked"], f["contact"],
                              f["gamma"], self.P, self.calibrated, state.dt, self.fpair,
                              self.pgeo, self.friction)
         k["sum"](self.fpair, t.start, self.tstart, self.tpair, self.free_idx, state.m,
                  state.material, self.g, state.a, ex["torque"], self.ftot, self.friction)
         if self.friction:
-            k["friction"](state.radius, state.material, t.start, t.j, self.tstart, self.tpair,
+            k["friction"](state.material, state.fixed, t.start, t.j, self.tstart, self.tpair,
                           self.prow, f["contact"], self.pgeo, self.free_idx, state.m,
-                          self.inv_inertia, self.P, self.ftot, state.dt, state.a, ex["torque"])
+                          self.inv_inertia, self.P, self.ftot, state.dt, self.count, self.fpair,
+                          state.a, ex["torque"])
         if changes:
             self._dt_dirty = True
 

@@ -79,23 +79,33 @@ def summation_density(x, m, Vb, rho0, material, role, start, index, kw, H, rho):
 def continuity_rate(x, v, m, Vb, rho0, material, role, start, index, kg, H, drho):
     """Seed eq. 3.17 (+ Akinci boundary term): ``drho/dt`` of the fluid particles [kg/(m^3 s)]."""
     n, d = x.shape
+    H2 = H * H
+    sg = K.sigma(kg, H, d)
     for i in prange(n):
         if role[i] != FLUID:
             continue
         r0 = rho0[material[i]]
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2] if d == 3 else 0.0
+        vi0 = v[i, 0]
+        vi1 = v[i, 1]
+        vi2 = v[i, 2] if d == 3 else 0.0
         acc = 0.0
         for p in range(start[i], start[i + 1]):
             j = index[p]
-            r2 = 0.0
-            vr = 0.0
-            for k in range(d):
-                t = x[i, k] - x[j, k]
-                r2 += t * t
-                vr += (v[i, k] - v[j, k]) * t
-            if r2 >= H * H or r2 == 0.0:
+            t0 = xi0 - x[j, 0]
+            t1 = xi1 - x[j, 1]
+            r2 = t0 * t0 + t1 * t1
+            vr = (vi0 - v[j, 0]) * t0 + (vi1 - v[j, 1]) * t1
+            if d == 3:
+                t2 = xi2 - x[j, 2]
+                r2 += t2 * t2
+                vr += (vi2 - v[j, 2]) * t2
+            if r2 >= H2 or r2 == 0.0:
                 continue
             r = math.sqrt(r2)
-            f = K.dw(kg, r, H, d) / r * vr      # (v_i - v_j) . grad_i W_ij
+            f = K.dw_sig(kg, r, H, sg) / r * vr      # (v_i - v_j) . grad_i W_ij
             acc += (m[j] if role[j] == FLUID else r0 * Vb[j]) * f
         drho[i] = acc
 
@@ -106,6 +116,26 @@ def add_rate(rho, drho, role, dt):
     for i in prange(rho.shape[0]):
         if role[i] == FLUID:
             rho[i] += drho[i] * dt
+
+
+@twin
+def predict_density(rho, rho_old, drho, role, dt):
+    """Continuity predictor: ``rho_old = rho``, ``rho += drho dt`` (fluid particles)."""
+    for i in prange(rho.shape[0]):
+        if role[i] == FLUID:
+            rho_old[i] = rho[i]
+            rho[i] += drho[i] * dt
+
+
+@twin
+def correct_density(rho, rho_old, drho, drho_new, role, dt):
+    """Continuity corrector: ``rho = rho_old + dt drho_new``, ``drho = drho_new`` (``drho_new``
+    from the half-step velocities, so the density advances with the time-centred rate, like the
+    positions)."""
+    for i in prange(rho.shape[0]):
+        if role[i] == FLUID:
+            rho[i] = rho_old[i] + dt * drho_new[i]
+            drho[i] = drho_new[i]
 
 
 @njit(cache=True, inline="always")
@@ -133,72 +163,114 @@ def equation_of_state(rho, material, role, rho0, c0, eos, clamp, p):
 
 @twin
 def fluid_forces(x, v, m, rho, p, Vb, material, role, free, rho0, c0, visc, start, index,
-                 kg, kl, lap_mode, alpha, beta, H, a):
+                 kg, kl, lap_mode, alpha, beta, H, want_drho, drho, a):
     """Add the pressure, artificial-viscosity and viscous accelerations (module docstring) of
-    the free fluid particles, and their reactions on free solid particles, to ``a``."""
+    the free fluid particles, and their reactions on free solid particles, to ``a``; with
+    ``want_drho`` also the continuity rate (seed eq. 3.17, as ``continuity_rate``) of the fluid
+    particles into ``drho``, from the same pair loop."""
     n, d = x.shape
     h = 0.5 * H
     eps2 = 0.01 * h * h
+    H2 = H * H
+    sg = K.sigma(kg, H, d)
+    sl = K.sigma(kl, H, d)
     use_av = alpha > 0.0 or beta > 0.0
+    any_visc = False
+    for k in range(visc.shape[0]):
+        if visc[k] > 0.0:
+            any_visc = True
     for i in prange(n):
         if not free[i]:
             continue
         ri = role[i]
+        if ri != FLUID and ri != SOLID:
+            continue
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2] if d == 3 else 0.0
+        vi0 = v[i, 0]
+        vi1 = v[i, 1]
+        vi2 = v[i, 2] if d == 3 else 0.0
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
         if ri == FLUID:
             mi = material[i]
-            pi_ = p[i] / (rho[i] * rho[i])
+            rhoi = rho[i]
+            pi_ = p[i] / (rhoi * rhoi)
+            c0i = c0[mi]
+            r0i = rho0[mi]
+            vsi = visc[mi]
+            dr = 0.0
             for q in range(start[i], start[i + 1]):
                 j = index[q]
-                r2 = 0.0
-                vr = 0.0
-                for k in range(d):
-                    t = x[i, k] - x[j, k]
-                    r2 += t * t
-                    vr += (v[i, k] - v[j, k]) * t
-                if r2 >= H * H or r2 == 0.0:
+                dx0 = xi0 - x[j, 0]
+                dx1 = xi1 - x[j, 1]
+                r2 = dx0 * dx0 + dx1 * dx1
+                dx2 = 0.0
+                if d == 3:
+                    dx2 = xi2 - x[j, 2]
+                    r2 += dx2 * dx2
+                if r2 >= H2 or r2 == 0.0:
                     continue
+                dv0 = vi0 - v[j, 0]
+                dv1 = vi1 - v[j, 1]
+                dv2 = vi2 - v[j, 2] if d == 3 else 0.0
+                vr = dv0 * dx0 + dv1 * dx1 + dv2 * dx2
                 r = math.sqrt(r2)
-                gw = K.dw(kg, r, H, d) / r          # grad_i W_ij = gw (x_i - x_j)
+                gw = K.dwr_sig(kg, r, H, sg)         # grad_i W_ij = gw (x_i - x_j)
                 if role[j] == FLUID:
                     mj = m[j]
-                    coef = mj * (pi_ + p[j] / (rho[j] * rho[j]))
+                    rhoj = rho[j]
+                    dr += mj * gw * vr
+                    coef = mj * (pi_ + p[j] / (rhoj * rhoj))
                     if use_av and vr < 0.0:
                         mu_ij = h * vr / (r2 + eps2)
-                        cbar = 0.5 * (c0[mi] + c0[material[j]])
-                        coef += mj * (-alpha * cbar * mu_ij + beta * mu_ij * mu_ij) / \
-                            (0.5 * (rho[i] + rho[j]))
-                    if visc[mi] > 0.0 or visc[material[j]] > 0.0:
-                        if lap_mode == 0:
-                            lap = -2.0 * K.dw(kl, r, H, d) * r / (r2 + eps2)
-                        else:
-                            lap = K.laplacian(kl, r, H, d)
-                        f = 0.5 * (visc[mi] + visc[material[j]]) * mj / rho[j] * lap / rho[i]
-                        for k in range(d):
-                            a[i, k] += f * (v[j, k] - v[i, k])
+                        cbar = 0.5 * (c0i + c0[material[j]])
+                        coef += 2.0 * mj * (-alpha * cbar * mu_ij + beta * mu_ij * mu_ij) / \
+                            (rhoi + rhoj)
+                    if any_visc:
+                        vsj = visc[material[j]]
+                        if vsi > 0.0 or vsj > 0.0:
+                            if lap_mode == 0:
+                                lap = -2.0 * K.dw_sig(kl, r, H, sl) * r / (r2 + eps2)
+                            else:
+                                lap = K.laplacian(kl, r, H, d)
+                            f = 0.5 * (vsi + vsj) * mj / rhoj * lap / rhoi
+                            a0 -= f * dv0
+                            a1 -= f * dv1
+                            a2 -= f * dv2
                 else:
-                    # mirrored pressure: the wall particle acts as fluid of mass Psi_b with the
-                    # pressure and density of i
-                    psi = rho0[mi] * Vb[j]
+                    psi = r0i * Vb[j]
+                    dr += psi * gw * vr
                     coef = psi * pi_
                     if use_av and vr < 0.0:
                         mu_ij = h * vr / (r2 + eps2)
-                        coef += psi * (-alpha * c0[mi] * mu_ij + beta * mu_ij * mu_ij) / rho[i]
-                for k in range(d):
-                    a[i, k] -= coef * gw * (x[i, k] - x[j, k])
-        elif ri == SOLID:
+                        coef += psi * (-alpha * c0i * mu_ij + beta * mu_ij * mu_ij) / rhoi
+                f = coef * gw
+                a0 -= f * dx0
+                a1 -= f * dx1
+                a2 -= f * dx2
+            if want_drho:
+                drho[i] = dr
+        else:
             # reaction of the fluid's boundary terms on a free solid particle b = i
             for q in range(start[i], start[i + 1]):
                 j = index[q]
                 if role[j] != FLUID:
                     continue
-                r2 = 0.0
-                vr = 0.0
-                for k in range(d):
-                    t = x[j, k] - x[i, k]
-                    r2 += t * t
-                    vr += (v[j, k] - v[i, k]) * t
-                if r2 >= H * H or r2 == 0.0:
+                dx0 = x[j, 0] - xi0
+                dx1 = x[j, 1] - xi1
+                r2 = dx0 * dx0 + dx1 * dx1
+                dx2 = 0.0
+                if d == 3:
+                    dx2 = x[j, 2] - xi2
+                    r2 += dx2 * dx2
+                if r2 >= H2 or r2 == 0.0:
                     continue
+                vr = (v[j, 0] - vi0) * dx0 + (v[j, 1] - vi1) * dx1
+                if d == 3:
+                    vr += (v[j, 2] - vi2) * dx2
                 r = math.sqrt(r2)
                 mj = material[j]
                 psi = rho0[mj] * Vb[i]
@@ -206,16 +278,22 @@ def fluid_forces(x, v, m, rho, p, Vb, material, role, free, rho0, c0, visc, star
                 if use_av and vr < 0.0:
                     mu_ij = h * vr / (r2 + eps2)
                     coef += psi * (-alpha * c0[mj] * mu_ij + beta * mu_ij * mu_ij) / rho[j]
-                gw = K.dw(kg, r, H, d) / r          # grad_j W_ji = gw (x_j - x_i)
+                gw = K.dwr_sig(kg, r, H, sg)         # grad_j W_ji = gw (x_j - x_i)
                 f = m[j] / m[i] * coef * gw
-                for k in range(d):
-                    a[i, k] += f * (x[j, k] - x[i, k])
+                a0 += f * dx0
+                a1 += f * dx1
+                a2 += f * dx2
+        a[i, 0] += a0
+        a[i, 1] += a1
+        if d == 3:
+            a[i, 2] += a2
 
 
 @twin
-def fluid_energy(rho, m, material, role, rho0, c0, eos, out):
-    """Stored compression energy ``m_i e(rho_i)``, ``e = int_rho0^rho p/rho'^2 drho'`` [J]
-    (unclamped equation of state)."""
+def fluid_energy(rho, m, material, role, rho0, c0, eos, clamp, out):
+    """Stored compression energy ``m_i e(rho_i)``, ``e = int_rho0^rho p/rho'^2 drho'`` [J], the
+    potential of the pressure force (with ``clamp``: zero below the rest density, where the
+    clamped pressure is zero)."""
     for i in prange(rho.shape[0]):
         out[i] = 0.0
         if role[i] != FLUID:
@@ -224,6 +302,8 @@ def fluid_energy(rho, m, material, role, rho0, c0, eos, out):
         r0 = rho0[mt]
         c2 = c0[mt] * c0[mt]
         x = rho[i] / r0
+        if clamp and x < 1.0:
+            continue
         if eos == TAIT:
             B = c2 * r0 / TAIT_GAMMA
             g1 = TAIT_GAMMA - 1.0

@@ -218,3 +218,71 @@ def d2w_array(name: str, r, H: float, dim: int) -> np.ndarray:
 def laplacian_array(name: str, r, H: float, dim: int) -> np.ndarray:
     """Laplacian ``d2W/dr2 + (d - 1)/r dW/dr`` for an array of distances (``r > 0``)."""
     return _apply(3, name, r, H, dim)
+
+
+@njit(cache=True, inline="always")
+def w_sig(kind, r, H, s):
+    """``W(r, H)`` with the normalisation ``s = sigma(kind, H, dim)`` precomputed (hot loops)."""
+    if r >= H:
+        return 0.0
+    if kind == CUBIC:
+        q = 2.0 * r / H
+        if q <= 1.0:
+            return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+        t = 2.0 - q
+        return 0.25 * s * t * t * t
+    if kind == WENDLAND:
+        q = r / H
+        t = 1.0 - q
+        t2 = t * t
+        return s * t2 * t2 * (1.0 + 4.0 * q)
+    if kind == POLY6:
+        t = H * H - r * r
+        return s * t * t * t
+    t = H - r
+    return s * t * t * t
+
+
+@njit(cache=True, inline="always")
+def dw_sig(kind, r, H, s):
+    """``dW/dr`` with the normalisation ``s`` precomputed (hot loops)."""
+    if r >= H:
+        return 0.0
+    if kind == CUBIC:
+        q = 2.0 * r / H
+        if q <= 1.0:
+            return 2.0 * s / H * (-3.0 * q + 2.25 * q * q)
+        t = 2.0 - q
+        return -1.5 * s / H * t * t
+    if kind == WENDLAND:
+        q = r / H
+        t = 1.0 - q
+        return -20.0 * s / H * q * t * t * t
+    if kind == POLY6:
+        t = H * H - r * r
+        return -6.0 * s * r * t * t
+    t = H - r
+    return -3.0 * s * t * t
+
+
+@njit(cache=True, inline="always")
+def dwr_sig(kind, r, H, s):
+    """``(dW/dr) / r`` with the normalisation ``s`` precomputed (hot loops; ``r > 0``)."""
+    if r >= H:
+        return 0.0
+    if kind == CUBIC:
+        q = 2.0 * r / H
+        f = 4.0 * s / (H * H)
+        if q <= 1.0:
+            return f * (-3.0 + 2.25 * q)
+        t = 2.0 - q
+        return -0.75 * f * t * t / q
+    if kind == WENDLAND:
+        q = r / H
+        t = 1.0 - q
+        return -20.0 * s / (H * H) * t * t * t
+    if kind == POLY6:
+        t = H * H - r * r
+        return -6.0 * s * t * t
+    t = H - r
+    return -3.0 * s * t * t / r

@@ -2,15 +2,18 @@
 
 One step (``chipsim.solvers.base``: kick - drift - pre_step - step - kick - post_step):
 
-- ``drift``: continuity density ``rho += drho/dt dt`` with ``drho/dt`` from the half-step
-  velocities and the positions before the drift (seed eq. 3.17), then ``x += v dt``;
+- ``drift``: continuity density predictor ``rho += dt drho/dt`` (seed eq. 3.17, the rate of the
+  last force evaluation), then ``x += v dt``;
 - ``pre_step``: Verlet neighbour list update (only when some particle moved more than half the
   skin; only when fluids or contacts need it), then the boundary-particle collision response of
   seed 4.2 for fluids;
 - ``step``: gravity per material, solid forces (``solid.py``: bonded pairs, no neighbour
   search), penalty contact between bodies (``contact.py``), fluid density, pressure and forces
   (``fluid.py``, PCISPH in ``pcisph.py``);
-- ``post_step``: plasticity and fracture of the seed solid model.
+- ``post_step``: continuity corrector ``rho(t + dt) = rho(t) + dt drho/dt`` with the rate of
+  the force pass (positions x(t + dt), half-step velocities v(t + dt/2): time-centred like the
+  drift of the positions; the pressure of the force pass came from the predictor);
+  plasticity and fracture of the seed solid model.
 
 Particle roles: ``SOLID`` (material kind "solid" or "rigid" with E > 0 and not a wall),
 ``FLUID`` (kind "fluid", free), ``WALL`` (boundary particles, and fixed particles of materials
@@ -42,7 +45,8 @@ from chipsim.solvers.sph import fluid as FL
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph.fluid import FLUID, SOLID, WALL
 from chipsim.solvers.sph.solid import make_solid_model
-from chipsim.solvers.sph.parallel import SERIAL_BELOW, twin
+from chipsim.solvers.sph.parallel import SERIAL_BELOW, set_work, twin
+from chipsim.solvers.sph.pcisph import pcisph_pressure, prototype_delta
 from chipsim.solvers.timestep import p_wave_speed
 
 #: Verlet skin as a fraction of the list radius
@@ -264,8 +268,10 @@ class SPHSolver(Solver):
             k_max = self.kfac * e_max * d0_max ** (d - 2)
             self.contact_dt = spec["courantNumber"] * math.sqrt(m_min / k_max)
         self.has_gravity = bool(np.any(self.g))
-        if n < SERIAL_BELOW:
-            self.notes.append(f"{n} particles (< {SERIAL_BELOW}): serial kernels")
+        nfree = int(self.free.sum())
+        set_work(nfree)
+        if nfree < SERIAL_BELOW:
+            self.notes.append(f"{nfree} free particles (< {SERIAL_BELOW}): serial kernels")
         self.notes.append(f"SPH: kernel {spec['sphKernel']}, H = {self.H:g} m, "
                           f"{int((role == SOLID).sum())} solid, {int((role == FLUID).sum())} "
                           f"fluid, {int((role == WALL).sum())} wall particles"
@@ -290,7 +296,7 @@ class SPHSolver(Solver):
             # summation density needs the wall contribution to be density-consistent; the
             # continuity form keeps the Akinci volumes (a stiffer, energy-consistent wall)
             self.gamma = 1.0
-            if not self.continuity:
+            if not self.continuity or self.pcisph:
                 self.gamma = B.wall_calibration(self.kernel_names[0], self.H, s_f, s_w,
                                                 state.dim)
             self.Vb *= self.gamma
@@ -298,12 +304,22 @@ class SPHSolver(Solver):
         if "sph_pressure" not in state.extra:
             state.extra["sph_pressure"] = np.zeros(n)
         self.drho = np.zeros(n)
+        self.rho_old = np.zeros(n)
+        if "sph_drho" not in state.extra or not resume:
+            state.extra["sph_drho"] = np.zeros(n)
+        self._first_fluid_step = not resume
         self.collisions = bool(np.any(state.boundary))
         fluid = self.role == FLUID
         if not resume:
             state.rho[fluid] = self.rho0[state.material[fluid]]
-            if not self.continuity:
+            if not self.continuity or self.pcisph:
                 self._scale_fluid_masses(state)
+        if self.pcisph:
+            k = int(np.unique(state.material[fluid])[0])
+            s_f = self.spec.materials[state.material_names[k]].sampleDistance
+            mass = float(state.m[fluid & (state.material == k)].max())
+            self.pci_delta0 = prototype_delta(self.kernel_names[1], self.H, s_f, state.dim, mass,
+                                              self.rho0[k], 1.0)
         self.notes.append(
             f"fluid: {'continuity' if self.continuity else 'summation'} density, "
             f"{'Tait' if self.eos == FL.TAIT else 'linear'} equation of state, "
@@ -362,13 +378,9 @@ class SPHSolver(Solver):
         _kick(state.v, state.a, state.fixed, dt_half)
 
     def drift(self, state, dt: float) -> None:
-        if self.has_fluid and self.continuity:
-            self._neighbours(state)
-            v = self.verlet
-            FL.continuity_rate(state.x, state.v, state.m, self.Vb, self.rho0, state.material,
-                               self.role, v.start, v.index, self.kernel_codes[1], self.H,
-                               self.drho)
-            FL.add_rate(state.rho, self.drho, self.role, dt)
+        if self.has_fluid and self.continuity and not self.pcisph:
+            # continuity density, predictor: rho(t + dt) ~ rho(t) + dt drho/dt(t)
+            FL.predict_density(state.rho, self.rho_old, state.extra["sph_drho"], self.role, dt)
         _drift(state.x, state.v, dt)
 
     def pre_step(self, state) -> None:
@@ -395,20 +407,28 @@ class SPHSolver(Solver):
                              self.zeta, state.a)
         if self.has_fluid:
             if self.pcisph:
-                from chipsim.solvers.sph.pcisph import pcisph_pressure
                 pcisph_pressure(self, state)
             else:
                 self._fluid_density(state)
-            self._fluid_forces(state)
+                self._fluid_forces(state)
 
     def _fluid_forces(self, state) -> None:
         v = self.verlet
+        want = self.continuity and not self.pcisph
         FL.fluid_forces(state.x, state.v, state.m, state.rho, state.extra["sph_pressure"],
                         self.Vb, state.material, self.role, self.free, self.rho0, self.c0,
                         self.visc, v.start, v.index, self.kernel_codes[1], self.kernel_codes[2],
-                        self.lap_mode, self.av[0], self.av[1], self.H, state.a)
+                        self.lap_mode, self.av[0], self.av[1], self.H, want, self.drho, state.a)
+        if want and self._first_fluid_step:
+            # the start of a run: the rate at t = 0 is the predictor's first rate
+            state.extra["sph_drho"][:] = self.drho
+        self._first_fluid_step = False
 
     def post_step(self, state) -> None:
+        if self.has_fluid and self.continuity and not self.pcisph:
+            # corrector: rho(t + dt) = rho(t) + dt drho/dt(x(t + dt), v(t + dt/2))
+            FL.correct_density(state.rho, self.rho_old, state.extra["sph_drho"], self.drho,
+                               self.role, state.dt)
         if self.solid_model is not None:
             self.solid_model.post_step(state)
 
@@ -447,7 +467,7 @@ class SPHSolver(Solver):
         if self.has_fluid:
             out = np.zeros(state.n)
             FL.fluid_energy(state.rho, state.m, state.material, self.role, self.rho0, self.c0,
-                            self.eos, out)
+                            self.eos, self.clamp, out)
             parts["fluid"] = float(out.sum())
         e.update(parts)
         e["elastic"] = parts.get("elastic", 0.0)
