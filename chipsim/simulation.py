@@ -89,7 +89,9 @@ class Simulation:
             if step_time > stable and not self._dt_warned:
                 self._dt_warned = True
                 self.notes.append(f"warning: stepTime {step_time:g} s is above the stability "
-                                  f"bound {stable:.3g} s (timeStepMode fixed); expect a blow-up")
+                                  f"bound {stable:.3g} s (the automatic step, with "
+                                  f"courantNumber {self.spec['courantNumber']:g}; timeStepMode "
+                                  f"fixed): the run may blow up")
             return step_time
         return stable if math.isfinite(stable) else step_time
 
