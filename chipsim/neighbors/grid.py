@@ -62,7 +62,7 @@ _MAX_CELLS_ABS = 1 << 25
 # compiled kernels
 # ---------------------------------------------------------------------------------------------
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _bounds(x):
     """Bounding box and first non-finite particle of ``x: (n, d) float64 [m]``, n >= 1.
 
@@ -103,7 +103,7 @@ def _bounds(x):
     return bad, lo, hi
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _cell_sort(x, lo, hs, nc):
     """Counting sort of the particles into a row-major uniform grid.
 
@@ -281,7 +281,7 @@ def _run_store(a, b, i, k, xt, order, r2, half, buf, c):
     return c
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _count_pass(xt, order, cell_start, lo, hs, nc, reach, r2, half, masks, count, slow):
     """Count pass: ``count[i]`` neighbours of every particle ``i`` (in the original order).
 
@@ -332,7 +332,7 @@ def _sorted_copy(src, c, dst, b):
             dst[b + p] = src[p]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _fill_pass(xt, order, cell_start, lo, hs, nc, reach, r2, half, masks, slow, start, index):
     """Fill pass: ``index[start[i]:start[i + 1]]`` = the neighbours of ``i``, ascending.
 
@@ -373,7 +373,7 @@ def _fill_pass(xt, order, cell_start, lo, hs, nc, reach, r2, half, masks, slow, 
             _sorted_copy(buf, c, index, start[i])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _repeat_rows(start, rows):
     """``rows[start[i]:start[i + 1]] = i`` for every row ``i`` of a CSR table."""
     for i in prange(start.shape[0] - 1):

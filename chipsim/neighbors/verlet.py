@@ -28,7 +28,7 @@ from chipsim.neighbors.grid import (
 __all__ = ["VerletList"]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _max_displacement2(x, x_ref):
     """``(bad, m)``: first particle with a non-finite position (or -1) and
     ``m = max_i |x_i - x_ref_i|^2`` [m^2] over ``x, x_ref: (n, d) float64 [m]``, n >= 1."""
@@ -62,7 +62,7 @@ def _max_displacement2(x, x_ref):
     return bad, m
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _half_from_full(start, index):
     """Half list (``j > i``) from a full CSR list with ascending rows: ``(half_start, half_index)``.
 
