@@ -77,7 +77,8 @@ def arrival(sim, gauges, spacing, v0, until):
             if times[k] is None:
                 vx = s.state.v[sel, 0].mean()
                 if vx >= 0.5 * v0:
-                    times[k] = prev_t[0] + (s.time - prev_t[0]) * (0.5 * v0 - prev[k]) / (vx - prev[k])
+                    frac = (0.5 * v0 - prev[k]) / (vx - prev[k])
+                    times[k] = prev_t[0] + (s.time - prev_t[0]) * frac
                 prev[k] = vx
         prev_t[0] = s.time
         return all(t is not None for t in times)

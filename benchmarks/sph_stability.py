@@ -6,7 +6,9 @@ A 2D block (12 x 6 particles, s = 1 mm, corotated solid, default artificial visc
 three contact times ``2 L / c_bar``. The time step is either automatic (``auto``, recomputed
 every step) or fixed at a multiple of the initial automatic step. A run is *stable* when every
 position stays finite and the total energy (kinetic + elastic + contact) never exceeds its
-initial value by more than 5 % (plus 1e-9 J for the block at rest).
+initial value by more than 5 % (plus 1e-9 J for the block at rest; for it the table shows the
+largest energy in J); *contained* when no block particle ends up inside or behind the wall (a
+soft block at high speed can push through the penalty contact).
 
 Prints the table, writes ``sph_stability.csv`` and ``sph_stability.png`` into ``--out``.
 
@@ -35,7 +37,7 @@ from chipsim.materials import LIBRARY  # noqa: E402
 #: (label, library material, Young's modulus override [Pa] or None)
 MATERIALS = [("rubber 3 MPa", "Rubber", 3.0e6), ("aluminium 72 GPa", "Aluminium", None),
              ("steel 200 GPa", "Steel", None), ("carbide 620 GPa", "Tool", None)]
-DT_MULTS = ["auto", 0.25, 0.5, 1.0, 1.5, 2.0]
+DT_MULTS = ["auto", 0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0]
 SPEEDS = [0.0, 1.0, 10.0, 50.0]
 S = 1e-3
 L, W = 12 * S, 6 * S
@@ -89,10 +91,12 @@ def one_run(label, mat, E, v, mult):
     bounded = finite and emax <= 1.05 * e0 + 1e-9
     st = sim.state
     vx = float(np.mean(st.v[~st.fixed, 0])) if finite else float("nan")
+    # contained: no block particle got into or through the wall (x < 0 is the wall's side)
+    contained = finite and bool(st.x[~st.fixed, 0].min() > 0.0)
     return dict(material=label, E=E_, speed=v, dt="auto" if mult == "auto" else mult,
                 dt0=dt0, steps=sim.steps, wall_s=wall, finite=finite, bounded=bounded,
-                energy_ratio=(emax / e0) if e0 > 0 else emax, rebound=(vx / v) if v > 0 else 0.0,
-                stable=bounded)
+                energy_ratio=(emax / e0) if e0 > 1e-12 else emax,
+                rebound=(vx / v) if v > 0 else 0.0, stable=bounded, contained=contained)
 
 
 def main(argv=None):
@@ -101,7 +105,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     rows = []
     print(f"{'material':<18} {'v [m/s]':>7} {'dt':>6} {'dt0 [s]':>10} {'steps':>7} "
-          f"{'wall':>6} {'Emax/E0':>9} {'rebound':>8} {'stable':>7}")
+          f"{'wall':>6} {'Emax/E0':>9} {'rebound':>8} {'stable':>7} {'contained':>9}")
     for label, mat, E in MATERIALS:
         for v in SPEEDS:
             for mult in DT_MULTS:
@@ -109,7 +113,8 @@ def main(argv=None):
                 rows.append(r)
                 print(f"{label:<18} {v:>7g} {str(r['dt']):>6} {r['dt0']:>10.3g} {r['steps']:>7d} "
                       f"{r['wall_s']:>6.1f} {r['energy_ratio']:>9.3g} {r['rebound']:>8.3f} "
-                      f"{'yes' if r['stable'] else 'NO':>7}", flush=True)
+                      f"{'yes' if r['stable'] else 'NO':>7} "
+                      f"{'yes' if r['contained'] else 'NO':>9}", flush=True)
     auto = [r for r in rows if r["dt"] == "auto"]
     print(f"automatic time step: {sum(r['stable'] for r in auto)} of {len(auto)} runs stable")
     os.makedirs(a.out, exist_ok=True)
@@ -128,7 +133,8 @@ def main(argv=None):
         grid = np.zeros((len(SPEEDS), len(DT_MULTS)))
         for r in rows:
             if r["material"] == label:
-                grid[SPEEDS.index(r["speed"]), cols.index(str(r["dt"]))] = 1.0 if r["stable"] else 0.0
+                k = (SPEEDS.index(r["speed"]), cols.index(str(r["dt"])))
+                grid[k] = 1.0 if r["stable"] else 0.0
         ax.imshow(grid, cmap="RdYlGn", vmin=0, vmax=1, origin="lower", aspect="auto")
         ax.set_xticks(range(len(cols)), cols)
         ax.set_yticks(range(len(SPEEDS)), [f"{v:g}" for v in SPEEDS])

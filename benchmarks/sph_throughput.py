@@ -32,7 +32,6 @@ sys.path.insert(0, os.path.join(HERE, ".."))
 sys.path.insert(0, os.path.join(HERE, "..", "tests", "physics"))
 
 import sph_cases as S  # noqa: E402
-from chipsim import Simulation  # noqa: E402
 
 
 def plate(steps, vf=0.05, alpha=0.1):

@@ -51,7 +51,7 @@ class Material:
 
     density [kg/m^3], gravity [m/s^2] (magnitude, acting along -y), youngsModulus [Pa],
     poissonRatio [-], shearModulus [Pa] (None: E / (2 (1 + nu))), viscosity [Pa s],
-    viscosityStiffness [-] (seed eq. 3.19 stiffness k), sampleDistance [m] (None: derived from
+    viscosityStiffness (seed eq. 3.19 stiffness k; for fluids read as the bulk modulus K [Pa]), sampleDistance [m] (None: derived from
     the size of the bodies made of it, see ProjectSpec), kind: "solid", "fluid" or "rigid".
     """
 

@@ -382,7 +382,7 @@ def _parse(data: dict, source: str | None) -> ProjectSpec:
         resolved[name] = m.resolved()
     for name, m in resolved.items():
         for key, extent in extents[name]:
-            if m.sampleDistance > extent / MIN_LAYERS:
+            if m.sampleDistance > extent / MIN_LAYERS * (1.0 + 1e-9):   # float rounding
                 raise ProjectError(
                     f"sample distance {m.sampleDistance:g} m of material '{name}' is larger "
                     f"than the body ({key}: smallest extent {extent:g} m); use a smaller "

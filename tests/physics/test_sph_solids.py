@@ -35,7 +35,8 @@ def arrival_times(sim, gauges, spacing, v0, until, half_width=None):
             if times[k] is None:
                 vx = s.state.v[sel, 0].mean()
                 if vx >= 0.5 * v0:
-                    times[k] = prev_t[0] + (s.time - prev_t[0]) * (0.5 * v0 - prev[k]) / (vx - prev[k])
+                    frac = (0.5 * v0 - prev[k]) / (vx - prev[k])
+                    times[k] = prev_t[0] + (s.time - prev_t[0]) * frac
                 prev[k] = vx
         prev_t[0] = s.time
         return all(t is not None for t in times)
@@ -59,9 +60,9 @@ def test_block_p_wave_speed():
     """In a block wider than long, the centre line sees the P-wave
     sqrt((lambda + 2 mu) / rho) before the lateral release arrives: within 2 %."""
     s, v0 = 1e-3, 0.01
-    sim = S.strip(0.04, 0.08, s, E=E, nu=NU, rho=RHO, velocity=[v0, 0.0], driver=4)
-    t = arrival_times(sim, [0.01, 0.03], s, v0, until=0.05 / C["p"], half_width=3 * s)
-    speed = 0.02 / (t[1] - t[0])
+    sim = S.strip(0.06, 0.12, s, E=E, nu=NU, rho=RHO, velocity=[v0, 0.0], driver=4)
+    t = arrival_times(sim, [0.015, 0.045], s, v0, until=0.08 / C["p"], half_width=3 * s)
+    speed = 0.03 / (t[1] - t[0])
     assert speed == pytest.approx(C["p"], rel=0.02)
     assert abs(speed / C["plane"] - 1) > 0.05          # and it is not the bar speed
 
@@ -182,7 +183,8 @@ def test_rigid_rotation(dim):
     # the body did turn: its first particle is where the rigid rotation puts it
     if dim == 2:
         ca, sa = math.cos(angle), math.sin(angle)
-        expect = np.array([ca * st.x0[0, 0] - sa * st.x0[0, 1], sa * st.x0[0, 0] + ca * st.x0[0, 1]])
+        X0 = st.x0[0]
+        expect = np.array([ca * X0[0] - sa * X0[1], sa * X0[0] + ca * X0[1]])
         assert np.linalg.norm(st.x[0] - expect) < 0.01 * s
 
 

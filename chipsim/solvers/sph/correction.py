@@ -163,7 +163,8 @@ MAX_CONDITION = 1e8
 
 @njit(cache=True, inline="always")
 def _monomials(X, H, out):
-    """Scaled basis ``[X / H, q(X) / H^2]``: 2D q = (x^2, xy, y^2), 3D (x^2, xy, xz, y^2, yz, z^2)."""
+    """Scaled basis ``[X / H, q(X) / H^2]``; q: 2D (x^2, xy, y^2), 3D (x^2, xy, xz, y^2, yz,
+    z^2)."""
     d = X.shape[0]
     for a in range(d):
         out[a] = X[a] / H

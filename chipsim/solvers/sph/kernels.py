@@ -52,7 +52,7 @@ _PI = math.pi
 
 @njit(cache=True, inline="always")
 def sigma(kind, H, dim):
-    """Normalisation constant ``s_d`` of kernel ``kind`` with support ``H`` in ``dim`` dimensions."""
+    """Normalisation ``s_d`` of kernel ``kind`` with support ``H`` in ``dim`` dimensions."""
     if kind == CUBIC:
         h = 0.5 * H
         return 10.0 / (7.0 * _PI * h * h) if dim == 2 else 1.0 / (_PI * h * h * h)

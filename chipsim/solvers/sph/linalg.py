@@ -7,8 +7,8 @@ rotation, ``S`` symmetric), which corotated SPH needs per particle and per step 
 - 2D: ``R`` is the rotation by ``theta = atan2(F10 - F01, F00 + F11)``: it maximises
   ``tr(R^T F)``, so ``R^T F`` is symmetric for every ``F`` (also ``det F <= 0``).
 - 3D: Newton's iteration ``R <- (zeta R + R^-T / zeta) / 2`` with Higham's determinant scaling
-  ``zeta = |det R|^(-1/3)`` (switched off once |det R - 1| < 0.01) (Higham 1986, "Computing the polar decomposition - with
-  applications", SIAM J. Sci. Stat. Comput. 7), quadratically convergent for ``det F > 0``; for a
+  ``zeta = |det R|^(-1/3)``, switched off once ``|det R - 1| < 0.01`` (Higham 1986, "Computing
+  the polar decomposition - with applications", SIAM J. Sci. Stat. Comput. 7), quadratically convergent for ``det F > 0``; for a
   (nearly) inverted ``F`` the SVD ``F = U diag(s) V^T`` gives ``R = U D V^T`` with
   ``D = diag(1, 1, det(U V^T))`` (a proper rotation).
 

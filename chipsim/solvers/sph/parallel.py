@@ -6,8 +6,9 @@ on small scenes the serial loop is faster and more predictable. ``@twin`` compil
 twice, with ``parallel=True`` (``prange`` over particles, each thread writing only its own
 particle) and as a plain loop, both ``nogil`` (a GUI thread keeps running), and calling the
 twin picks the parallel version when the scene has at least ``SERIAL_BELOW`` working (free)
-particles (``set_work``; otherwise the size of the first argument). Both versions compute exactly the same numbers (per-particle sums in the same
-order), so the choice never changes a result.
+particles (``set_work``; otherwise the size of the first argument). Both versions compute
+exactly the same numbers (per-particle sums in the same order), so the choice never changes a
+result.
 """
 
 from __future__ import annotations

@@ -232,7 +232,7 @@ def _bond_forces(x, v, x0, m, V, start, index, g, gt, c, free, active, material,
 @njit(cache=True, parallel=True)
 def _corotated_energy(x, x0, V, start, index, c, active, material, lam, mu, F, R, kappa, Cq,
                       with_c, out):
-    """Per-particle elastic energy ``V_i psi(F_i)`` and hourglass energy [J] into ``out: (n, 2)``."""
+    """Per-particle elastic energy ``V_i psi(F_i)`` and hourglass energy [J], ``out: (n, 2)``."""
     n, d = x.shape
     nq = Cq.shape[2]
     for i in prange(n):
@@ -407,15 +407,6 @@ class CorotatedSolid(SolidModel):
                           state.material, self.lam, self.mu, self.F, self.R, self.kappa,
                           self.Cq, self.with_c, out)
         return {"elastic": float(out[:, 0].sum()), "hourglass": float(out[:, 1].sum())}
-
-    def cauchy_stress(self, state) -> np.ndarray:
-        """Cauchy stress ``P F^T / det F`` of every particle [Pa], (n, d, d) (0 where inactive)."""
-        self.stress(state)
-        J = np.linalg.det(self.F)
-        J[J == 0.0] = 1.0
-        out = np.einsum("nab,ncb->nac", self.P, self.F) / J[:, None, None]
-        out[~self.active] = 0.0
-        return out
 
 
 def _updated_lagrangian(*args, **kwargs):

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit, prange
+from numba import prange
 
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph.linalg import polar_rotation
