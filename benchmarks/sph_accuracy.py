@@ -53,7 +53,7 @@ def wave_runs(spacings):
         v0 = 0.01
         sim = S.strip(0.2, 4 * sp, sp, E=E, nu=nu, rho=rho, velocity=[v0, 0.0], driver=4)
         t0 = time.perf_counter()
-        times = arrival(sim, [0.05, 0.15], sp, v0, 0.26 / c)
+        times = S.arrival_times(sim, [0.05, 0.15], sp, v0, 0.26 / c)
         wall = time.perf_counter() - t0
         speed = 0.1 / (times[1] - times[0])
         free = int((~sim.state.fixed).sum())
@@ -62,29 +62,6 @@ def wave_runs(spacings):
                          value=speed, reference=c, error=speed / c - 1.0))
         print_row(rows[-1])
     return rows
-
-
-def arrival(sim, gauges, spacing, v0, until):
-    import numpy as np
-    st = sim.state
-    cols = [np.flatnonzero(~st.fixed & (np.abs(st.x0[:, 0] - g) < 0.51 * spacing)) for g in gauges]
-    times = [None] * len(gauges)
-    prev = [0.0] * len(gauges)
-    prev_t = [sim.time]
-
-    def cb(s):
-        for k, sel in enumerate(cols):
-            if times[k] is None:
-                vx = s.state.v[sel, 0].mean()
-                if vx >= 0.5 * v0:
-                    frac = (0.5 * v0 - prev[k]) / (vx - prev[k])
-                    times[k] = prev_t[0] + (s.time - prev_t[0]) * frac
-                prev[k] = vx
-        prev_t[0] = s.time
-        return all(t is not None for t in times)
-
-    sim.run(until=until, callback=cb)
-    return times
 
 
 def print_row(r):

@@ -207,3 +207,32 @@ def surge_front(sim, spacing) -> float:
     st = sim.state
     fluid = ~st.fixed & (st.x[:, 1] < 2.0 * spacing)
     return float(st.x[fluid, 0].max() + 0.5 * spacing)
+
+
+def arrival_times(sim, gauges, spacing, v0, until, half_width=None):
+    """Time at which the mean x-velocity of the particles in the column at each gauge first
+    reaches v0/2 (linear interpolation between steps)."""
+    st = sim.state
+    cols = []
+    for xg in gauges:
+        sel = np.flatnonzero(~st.fixed & (np.abs(st.x0[:, 0] - xg) < 0.51 * spacing))
+        if half_width is not None:
+            sel = sel[np.abs(st.x0[sel, 1]) <= half_width]
+        cols.append(sel)
+    times = [None] * len(gauges)
+    prev = [0.0] * len(gauges)
+    prev_t = [sim.time]
+
+    def cb(s):
+        for k, sel in enumerate(cols):
+            if times[k] is None:
+                vx = s.state.v[sel, 0].mean()
+                if vx >= 0.5 * v0:
+                    frac = (0.5 * v0 - prev[k]) / (vx - prev[k])
+                    times[k] = prev_t[0] + (s.time - prev_t[0]) * frac
+                prev[k] = vx
+        prev_t[0] = s.time
+        return all(t is not None for t in times)
+
+    sim.run(until=until, callback=cb)
+    return times
