@@ -2,13 +2,16 @@
 
 A 42CrMo4 bar (L0 = 32.4 mm, R0 = 3.2 mm, Johnson-Cook) hits a rigid frictionless wall at
 287 m/s; after 80 us its length, foot diameter and peak plastic strain are compared with the
-finite-element reference (26.55 mm, 11.16-11.22 mm, 1.81-1.84). Three resolutions (particles
-across the diameter: 8, 12, 16 by default).
+finite-element reference (26.55 mm, 11.16-11.22 mm, 1.81-1.84). Three resolutions: 41, 56 and 79
+particle layers along the bar (dx = L0/41, L0/56, L0/79: 8.1, 11.1 and 15.6 particles across
+the diameter; lattices that fit the length and the cross-section, see ``taylor_bar.layer_dx``). The foot diameter is
+``taylor_bar.measure``'s (the mean radial stretch of the impact face's outer ring applied to
+2 R0; the column ``D max`` takes the face particle farthest from the axis instead).
 
 Prints a table, writes ``sph_taylor_bar.csv`` and a log-log plot of |error| against wall time
 ``sph_taylor_bar.png`` into ``--out``.
 
-    python benchmarks/sph_taylor_bar.py [--dx 0.8e-3 0.5333e-3 0.4e-3] [--out DIR]
+    python benchmarks/sph_taylor_bar.py [--dx 0.7902e-3 0.5786e-3 0.4101e-3] [--out DIR]
 """
 
 from __future__ import annotations
@@ -26,8 +29,8 @@ sys.path.insert(0, os.path.join(HERE, "..", "tests", "physics"))
 import taylor_bar as T  # noqa: E402
 
 FIELDS = ["dx_mm", "across", "particles", "steps", "wall_s", "particle_steps_per_s",
-          "length_mm", "err_length", "diameter_mm", "err_diameter", "peak_strain",
-          "err_peak_strain", "peak_T_C", "err_peak_T"]
+          "length_mm", "err_length", "diameter_mm", "err_diameter", "err_diameter_max",
+          "peak_strain", "err_peak_strain", "peak_T_C", "err_peak_T"]
 
 
 def run(dx: float, end: float) -> dict:
@@ -43,13 +46,14 @@ def run(dx: float, end: float) -> dict:
                 particle_steps_per_s=m["particles"] * sim.steps / wall,
                 length_mm=m["length"] * 1e3, err_length=e["length"],
                 diameter_mm=m["diameter"] * 1e3, err_diameter=e["diameter"],
+                err_diameter_max=e["diameter_max"],
                 peak_strain=m["peak_strain"], err_peak_strain=e["peak_strain"],
                 peak_T_C=m["peak_temperature"], err_peak_T=e["peak_temperature"])
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dx", type=float, nargs="+", default=[0.8e-3, 0.5333e-3, 0.4e-3])
+    ap.add_argument("--dx", type=float, nargs="+", default=[T.DX_COARSE, T.DX_MEDIUM, T.DX_FINE])
     ap.add_argument("--end", type=float, default=8e-5)
     ap.add_argument("--out", default=os.path.join("out", "benchmarks"))
     a = ap.parse_args(argv)
@@ -61,7 +65,7 @@ def main(argv=None):
           f"peak temperature {T.REF_PEAK_TEMPERATURE:.0f} C")
     head = (f"{'dx mm':>6} {'across':>6} {'particles':>9} {'steps':>6} {'wall s':>8} "
             f"{'p-steps/s':>10} {'L mm':>7} {'err':>7} {'D mm':>7} {'err':>7} "
-            f"{'eps_p':>6} {'err':>7} {'T C':>5} {'err':>7}")
+            f"{'D max':>7} {'eps_p':>6} {'err':>7} {'T C':>5} {'err':>7}")
     print(head)
     rows = []
     for dx in a.dx:
@@ -71,6 +75,7 @@ def main(argv=None):
               f"{r['wall_s']:>8.1f} {r['particle_steps_per_s']:>10.3g} "
               f"{r['length_mm']:>7.2f} {100 * r['err_length']:>+6.1f}% "
               f"{r['diameter_mm']:>7.2f} {100 * r['err_diameter']:>+6.1f}% "
+              f"{100 * r['err_diameter_max']:>+6.1f}% "
               f"{r['peak_strain']:>6.2f} {100 * r['err_peak_strain']:>+6.1f}% "
               f"{r['peak_T_C']:>5.0f} {100 * r['err_peak_T']:>+6.1f}%", flush=True)
     os.makedirs(a.out, exist_ok=True)

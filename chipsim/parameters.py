@@ -269,6 +269,13 @@ PARAMS: list[Param] = [
           "|dW/dr| held at its maximum inside r < H/3, so particles under compression do not "
           "pair up. With smoothingLength = 3 x the sample distance both agree on the "
           "undeformed lattice.", "sph", choices=("kernel", "thomas-couchman"), new=True),
+    Param("symmetryPlanes", "planes", "", [],
+          "Updated-Lagrangian solids: mirror planes, a list of {\"point\": [x, y, z], "
+          "\"normal\": [nx, ny, nz]} (normal towards the material; planes mutually "
+          "orthogonal). Each particle near a plane sees its mirror image (position, velocity "
+          "and stress reflected) in the SPH sums: a symmetry boundary, or a rigid frictionless "
+          "wall the material cannot leave (a Taylor bar's anvil). Halves the particles per "
+          "plane where the problem is symmetric.", "sph", new=True),
     Param("heatConduction", "bool", "", False,
           "Updated-Lagrangian solids: heat conduction between particles (Cleary & Monaghan "
           "1999) with the conductivity of the thermal table; false: adiabatic.", "sph",

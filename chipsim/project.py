@@ -158,7 +158,40 @@ def _check_simple(p: Param, value, dim: int):
         return value
     if p.type == "vec":
         return check_vector(value, key, dim, positive=p.positive)
+    if p.type == "planes":
+        return check_planes(value, key, dim)
     raise AssertionError(p.type)
+
+
+def check_planes(value, key: str, dim: int) -> list:
+    """A list of planes ``{"point": [x, y, z], "normal": [nx, ny, nz]}``: normals made unit
+    length, mutually orthogonal (their mirror images then commute), in 2D in the x-y plane."""
+    if not isinstance(value, list):
+        raise ProjectError(f"expected a list of planes {{\"point\": [x, y, z], \"normal\": "
+                           f"[nx, ny, nz]}}, got {_describe(value)}", key)
+    out = []
+    for i, e in enumerate(value):
+        where = f"{key}[{i}]"
+        if not isinstance(e, dict) or set(e) != {"point", "normal"}:
+            raise ProjectError("expected {\"point\": [x, y, z], \"normal\": [nx, ny, nz]}, "
+                               f"got {_describe(e)}", where)
+        point = check_vector(e["point"], f"{where}.point", dim)
+        normal = check_vector(e["normal"], f"{where}.normal", dim)
+        if dim == 2 and normal[2] != 0.0:
+            raise ProjectError("in 2D a plane's normal lies in the x-y plane (z component 0)",
+                               f"{where}.normal")
+        length = sum(c * c for c in normal) ** 0.5
+        if not length > 0.0:
+            raise ProjectError("the normal must not be zero", f"{where}.normal")
+        normal = [c / length for c in normal]
+        for j, other in enumerate(out):
+            if abs(sum(a * b for a, b in zip(normal, other["normal"]))) > 1e-9:
+                raise ProjectError(f"planes must be mutually orthogonal; this one is not "
+                                   f"orthogonal to {key}[{j}]", f"{where}.normal")
+        out.append({"point": point, "normal": normal})
+    if len(out) > dim:
+        raise ProjectError(f"at most {dim} mutually orthogonal planes in {dim}D", key)
+    return out
 
 
 # ----------------------------------------------------------------------------------------------

@@ -747,6 +747,30 @@ class RigidSurfaces:
                 self.mu[np.unique(state.material[eligible]), b])) for b in range(nb))
             + (f"; contact dt bound {self.dt_bound:.3g} s" if math.isfinite(self.dt_bound)
                else "")]
+        self.notes += self.overlap_warnings(state)
+
+    def overlap_warnings(self, state) -> list[str]:
+        """Warnings for particles that start closer to a rigid surface than their radius: the
+        penalty contact pushes them out at the first steps, a kick that is no physics (in the
+        Taylor bar a lattice sticking out 0.2 mm doubled the peak plastic strain)."""
+        if state.time > 0.0 or not self.eligible.any():
+            return []
+        d = self.dim
+        idx = np.flatnonzero(self.eligible)
+        out = []
+        for b in range(self.nb):
+            phi, _ = self.programs[b].evaluate(state.x[idx] - self.offset[b, :d])
+            gap = phi - state.radius[idx]
+            bad = gap < -1e-6 * state.radius[idx]
+            if bad.any():
+                worst = int(np.argmin(gap))
+                out.append(
+                    f"warning: {int(bad.sum())} particles start closer to rigid surface "
+                    f"'{self.names[b]}' than their radius (overlap up to {-gap[worst]:.3g} m, "
+                    f"{-gap[worst] / state.radius[idx][worst]:.2g} radii); the contact pushes "
+                    "them out at the first steps: move the body away or choose a sample "
+                    "distance that fits its size")
+        return out
 
     # --- construction -------------------------------------------------------------------------
 

@@ -47,23 +47,54 @@ def taylor_simulation(dx: float, **kw) -> Simulation:
     return Simulation.from_spec(parse_project(taylor_project(dx, **kw), source="taylor_bar"))
 
 
+def layer_dx(n_layers: int) -> float:
+    """The sample distance [m] that puts exactly ``n_layers`` particle layers into the bar's
+    length: with it the lowest layer starts at its radius above the wall (a lattice that does not
+    fit sticks out by up to half a spacing at either end: the particles start inside the wall's
+    contact range and get kicked, and the bar has up to one layer too much mass)."""
+    return L0 / n_layers
+
+
+#: the resolutions of the test and the benchmark: 41, 56 and 79 layers (8.1, 11.1 and 15.6
+#: particles across the diameter), chosen so that the lattice also fits the cross-section: its
+#: particles cover pi R0^2 within 1 % (+0.9, +0.9, +0.4 %; at 40, 60 and 80 layers the cubic
+#: lattice's jagged circle gives +6.1, +1.5 and -2.1 % of the mass)
+DX_COARSE, DX_MEDIUM, DX_FINE = layer_dx(41), layer_dx(56), layer_dx(79)
+
+
 def measure(sim: Simulation) -> dict:
-    """Shape of the bar (body 0): final length [m] (top to bottom, counting the half spacing
-    each particle occupies at either end; the bar may have left the wall), foot diameter [m] (twice the largest distance from the axis of the
-    particles in the lowest layer, plus the half spacing), the peak equivalent plastic strain,
-    the peak temperature [degC], and the particle count."""
+    """Shape of the bar (body 0) and its peak values.
+
+    - final length [m]: top to bottom, counting the half spacing each particle occupies at
+      either end (the bar may have left the wall);
+    - foot diameter [m]: ``2 R0 <r / r0>``, the mean radial stretch of the outer ring of the
+      impact face (the particles of the lowest layer of the reference lattice ``state.x0``
+      within one spacing of the surface, ``r0 > R0 - s``) applied to the bar's diameter: the
+      material that was the face's rim, where the finite-element reference measures. On the
+      undeformed bar it is exactly ``2 R0`` at any resolution (twice the largest radius plus a
+      half spacing overstates the jagged cylinder lattice by 8-9 % at 8 across before anything
+      moves). ``diameter_max`` takes the stretch of the face particle farthest from the axis;
+    - the peak equivalent plastic strain, the peak temperature [degC], the particle count.
+    """
     st = sim.state
     bar = (st.body == 0)
     x = st.x[bar]
+    x0 = st.x0[bar]
     r = float(st.radius[bar][0])
     y = x[:, 1]
     length = float(y.max() - y.min() + 2.0 * r)
-    foot = y < y.min() + r
-    radial = np.hypot(x[foot, 0], x[foot, 2]) if x.shape[1] == 3 else np.abs(x[foot, 0])
-    diameter = 2.0 * (float(radial.max()) + r)
+    if x.shape[1] == 3:
+        radial, radial0 = np.hypot(x[:, 0], x[:, 2]), np.hypot(x0[:, 0], x0[:, 2])
+    else:
+        radial, radial0 = np.abs(x[:, 0]), np.abs(x0[:, 0])
+    face = x0[:, 1] < x0[:, 1].min() + r
+    rim = face & (radial0 > R0 - 2.0 * r)
+    diameter = 2.0 * R0 * float(np.mean(radial[rim] / radial0[rim]))
+    k = int(np.argmax(np.where(face, radial, -1.0)))
+    diameter_max = 2.0 * R0 * float(radial[k] / radial0[k])
     eps = st.extra.get("plastic_strain")
     temp = st.extra.get("temperature")
-    return dict(length=length, diameter=diameter,
+    return dict(length=length, diameter=diameter, diameter_max=diameter_max,
                 peak_strain=float(eps[bar].max()) if eps is not None else math.nan,
                 peak_temperature=float(temp[bar].max()) - 273.15 if temp is not None else math.nan,
                 particles=int(bar.sum()))
@@ -73,5 +104,6 @@ def errors(m: dict) -> dict:
     """Relative errors against the finite-element reference."""
     return dict(length=m["length"] / REF_LENGTH - 1.0,
                 diameter=m["diameter"] / REF_DIAMETER - 1.0,
+                diameter_max=m["diameter_max"] / REF_DIAMETER - 1.0,
                 peak_strain=m["peak_strain"] / REF_PEAK_STRAIN - 1.0,
                 peak_temperature=m["peak_temperature"] / REF_PEAK_TEMPERATURE - 1.0)

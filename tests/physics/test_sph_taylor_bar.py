@@ -17,7 +17,7 @@ import taylor_bar as T
 
 pytestmark = pytest.mark.timeout(600)
 
-COARSE_DX = 0.8e-3
+COARSE_DX = T.DX_COARSE
 TOL_LENGTH = 0.04
 TOL_DIAMETER = 0.10
 TOL_PEAK_STRAIN = 0.20

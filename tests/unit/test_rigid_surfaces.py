@@ -474,3 +474,22 @@ def test_cli_writes_rigid_forces_csv(tmp_path):
     assert again[:12] == rows[:12]
     last = Simulation.load(out / "state_00000014.h5").state.rigid["force"][0]
     assert [float(v) for v in again[-1][1:4]] == list(last)
+
+
+def test_particles_starting_inside_the_contact_range_are_warned_about():
+    """A block whose lowest particle row starts closer to the floor than its radius gets one
+    warning naming the surface, the count and the overlap (the Taylor bar's lattice that stuck
+    out 0.2 mm doubled its peak plastic strain); a block that fits gets none."""
+    def notes(y_centre, height):
+        bodies = [{"name": "block", "material": "Steel",
+                   "geometry": box((0.0, y_centre), (6 * S, height))},
+                  {"name": "floor", "material": "Floor", "fixed": True,
+                   "geometry": box((0.0, -S), (20 * S, 2 * S))}]
+        sim = Simulation.from_spec(parse_project(bodies_scene(bodies), source="overlap"))
+        return [n for n in sim.notes if n.startswith("warning")]
+
+    assert notes(1.5 * S, 3 * S) == []
+    # 3.6 spacings tall: the centred lattice puts 4 rows, the lowest 0.3 S above y = 0
+    (w,) = notes(1.8 * S, 3.6 * S)
+    assert "'floor'" in w and w.startswith("warning: 6 particles")
+    assert "overlap up to 0.0002 m" in w and "0.4 radii" in w

@@ -222,6 +222,10 @@ class SPHSolver(Solver):
         if inert:
             self.notes.append(f"{inert} free solid particles have Young's modulus 0: gravity only")
         self.solid_model = None
+        if spec["symmetryPlanes"] and spec["sphSolidModel"] != "updated-lagrangian":
+            raise ProjectError("symmetry planes act on the updated-Lagrangian solid only; set "
+                               "sphSolidModel to \"updated-lagrangian\" or remove them",
+                               key="symmetryPlanes", source=spec.source)
         if np.any(solid & self.free):
             self.solid_model = make_solid_model(spec["sphSolidModel"], self, state, spec,
                                                 solid, resume)

@@ -91,9 +91,11 @@ import math
 
 import numpy as np
 
+from chipsim.errors import ProjectError
 from chipsim.neighbors import VerletList, neighbor_lists
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph import plasticity as PL
+from chipsim.solvers.sph import symmetry as SY
 from chipsim.solvers.sph import ul_kernels as UK
 from chipsim.solvers.sph.solid import SolidModel
 from chipsim.state import PairTable
@@ -192,6 +194,16 @@ class UpdatedLagrangianSolid(SolidModel):
         self.as_n = float(spec["artificialStressExponent"])
         self.xeps = float(spec["xsphEpsilon"])
         self.conduct = bool(spec["heatConduction"])
+        self.mirror = SY.MirrorPlanes(spec["symmetryPlanes"], d)
+        if self.mirror and not resume:
+            for k in range(self.mirror.k):
+                side = state.x[solid] @ self.mirror.normal[k] - self.mirror.offset[k]
+                if np.any(side < 0.0):
+                    raise ProjectError(
+                        f"{int((side < 0.0).sum())} particles lie behind symmetryPlanes[{k}] "
+                        "(the normal points towards the material): move the bodies or flip "
+                        "the normal", key="symmetryPlanes", source=spec.source)
+        self.reflected = 0                          # particles put back across a plane
 
         ex = state.extra
         fresh = [k for k in EXTRA if not (resume and k in ex and ex[k].shape[0] == n)]
@@ -217,6 +229,8 @@ class UpdatedLagrangianSolid(SolidModel):
         self._seen = (None, -1)
         self._start = np.zeros(n + 1, np.int64)
         self._index = np.zeros(0, np.int32)
+        self._ext = (self.active, self.free, state.material)   # with the ghost rows (mirror)
+        self._ghosts = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         self._primed = bool(resume)
         self.notes.append(
             f"updated-Lagrangian solid: {int(self.active.sum())} particles, "
@@ -224,7 +238,8 @@ class UpdatedLagrangianSolid(SolidModel):
             f"artificial stress eps = {self.as_eps:g} (n = {self.as_n:g}), "
             f"artificial viscosity alpha = {self.av[0]:g}, beta = {self.av[1]:g}"
             + (f", XSPH eps = {self.xeps:g}" if self.xeps > 0 else "")
-            + (", heat conduction" if self.conduct else ", adiabatic"))
+            + (", heat conduction" if self.conduct else ", adiabatic")
+            + (f", {self.mirror.k} symmetry plane(s)" if self.mirror else ""))
 
     # --- neighbours ---------------------------------------------------------------------------
 
@@ -255,8 +270,28 @@ class UpdatedLagrangianSolid(SolidModel):
                 group = np.zeros(state.n, np.int32)
             self._start, self._index = UK.filter_pairs(v.start, v.index, self.active,
                                                        np.ascontiguousarray(group))
+            if self.mirror:
+                self._add_ghosts(state, v.cutoff)
             self._seen = key
         return self._start, self._index
+
+    def _add_ghosts(self, state, cutoff: float) -> None:
+        """Ghost rows of the mirror planes (``symmetry.py``) for the neighbour lists just
+        built: the pack arrays grow by one row per ghost, the lists get the ghost neighbours."""
+        mp = self.mirror
+        x = np.ascontiguousarray(state.x)
+        first, src, gmask = SY.ghost_candidates(x, self.active, mp.normal, mp.offset, cutoff)
+        self._start, self._index = SY.extend_lists(x, self._start, self._index, self.active,
+                                                   first, src, gmask, mp.normal, mp.offset,
+                                                   cutoff)
+        n, g = state.n, src.shape[0]
+        if self.A.shape[0] != n + g:
+            self.A = np.zeros((n + g, self.A.shape[1]))
+            self.B = np.zeros((n + g, self.B.shape[1]))
+        off = np.zeros(g, np.bool_)
+        self._ext = (np.concatenate([self.active, off]), np.concatenate([self.free, off]),
+                     np.concatenate([state.material, state.material[src]]))
+        self._ghosts = (src, gmask)
 
     # --- the step -----------------------------------------------------------------------------
 
@@ -270,35 +305,46 @@ class UpdatedLagrangianSolid(SolidModel):
         T = ex["temperature"]
         UK.pack1(state.x, state.v, state.m, state.rho, T, self.active, state.material, self.mat,
                  0.5 * dt, self.A)
-        args1 = (self.A, self.active, self.free, state.material, start, index, self.kg, self.kw,
+        mp = self.mirror
+        src, gmask = self._ghosts
+        if mp:
+            SY.fill_ghosts_A(self.A, state.n, src, gmask, mp.Q, mp.normal, mp.offset)
+        active, free, material = self._ext
+        args1 = (self.A, active, free, material, start, index, self.kg, self.kw,
                  self.H, self.sg, self.sw, self.tc, self.correct, dt, self.av[0], self.av[1],
                  self.xeps, self.conduct, self.as_eps, self.mat, state.x, state.m, state.rho,
                  T, ex["stress_deviator"], ex["pressure"], ex["internal_energy"],
                  ex["von_mises"], ex["plastic_strain"], ex["plastic_strain_rate"],
                  ex["damage"], ex["failed"], self.flow, self.eos, self.prm, self.rho_new,
                  self.T_new, self.B, self.L, self.xsph, self.mumax, state.a)
-        args2 = (self.B, self.active, self.free, start, index, self.kg, self.kw, self.H,
+        args2 = (self.B, active, free, start, index, self.kg, self.kw, self.H,
                  self.sg, self.sw, self.tc, self.as_eps, self.as_n, state.rho, self.rho_new, T,
                  self.T_new, state.a)
         par = self.parallel
         if self.dim == 2:
             (UK.pass1_2d.parallel if par else UK.pass1_2d.serial)(*args1)
-            (UK.pass2_2d.parallel if par else UK.pass2_2d.serial)(*args2)
         else:
             (UK.pass1_3d.parallel if par else UK.pass1_3d.serial)(*args1, self.work)
+        if mp:
+            SY.fill_ghosts_B(self.B, state.n, src, gmask, mp.Q, mp.normal, mp.offset)
+        if self.dim == 2:
+            (UK.pass2_2d.parallel if par else UK.pass2_2d.serial)(*args2)
+        else:
             (UK.pass2_3d.parallel if par else UK.pass2_3d.serial)(*args2)
 
     @property
     def P(self):
         """``sigma M^-1 / rho^2`` of every particle (row-major, ``(n, d * d)``), a view of the
         pass-2 rows."""
-        return self.B[:, 3:7] if self.dim == 2 else self.B[:, 4:13]
+        n = self.active.shape[0]
+        return self.B[:n, 3:7] if self.dim == 2 else self.B[:n, 4:13]
 
     @property
     def R(self):
         """The corrected artificial stress ``R M^-1`` (row-major, ``(n, d * d)``), a view of
         the pass-2 rows."""
-        return self.B[:, 7:11] if self.dim == 2 else self.B[:, 13:22]
+        n = self.active.shape[0]
+        return self.B[:n, 7:11] if self.dim == 2 else self.B[:n, 13:22]
 
     def stable_dt(self, state) -> float:
         """Monaghan's (1992, eq. 4.12) bound with the artificial viscosity,
@@ -317,6 +363,9 @@ class UpdatedLagrangianSolid(SolidModel):
     def post_step(self, state) -> None:
         if self.xeps > 0.0:
             UK.xsph_shift(state.x, self.xsph, self.active, self.free, float(state.dt))
+        if self.mirror:
+            self.reflected += SY.reflect_crossed(state.x, state.v, self.active & self.free,
+                                                 self.mirror.normal, self.mirror.offset)
 
     def energy(self, state) -> dict:
         """``elastic``: the stored elastic energy ``sum V (s:s/(4G) + p^2/(2K))`` [J];
