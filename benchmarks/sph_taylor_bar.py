@@ -6,12 +6,15 @@ finite-element reference (26.55 mm, 11.16-11.22 mm, 1.81-1.84). Three resolution
 particle layers along the bar (dx = L0/41, L0/56, L0/79: 8.1, 11.1 and 15.6 particles across
 the diameter; lattices that fit the length and the cross-section, see ``taylor_bar.layer_dx``). The foot diameter is
 ``taylor_bar.measure``'s (the mean radial stretch of the impact face's outer ring applied to
-2 R0; the column ``D max`` takes the face particle farthest from the axis instead).
+2 R0; the column ``D max`` takes the face particle farthest from the axis instead); the
+``face`` columns are the plastic strain and temperature over the material of the reference's
+first element (5 x 50 axisymmetric mesh), where the reference takes its peak values.
 
 Prints a table, writes ``sph_taylor_bar.csv`` and a log-log plot of |error| against wall time
 ``sph_taylor_bar.png`` into ``--out``.
 
-    python benchmarks/sph_taylor_bar.py [--dx 0.7902e-3 0.5786e-3 0.4101e-3] [--out DIR]
+    python benchmarks/sph_taylor_bar.py [--dx 0.7902e-3 0.5786e-3 0.4101e-3] [--anvil wall]
+                                        [--out DIR]
 """
 
 from __future__ import annotations
@@ -30,11 +33,12 @@ import taylor_bar as T  # noqa: E402
 
 FIELDS = ["dx_mm", "across", "particles", "steps", "wall_s", "particle_steps_per_s",
           "length_mm", "err_length", "diameter_mm", "err_diameter", "err_diameter_max",
-          "peak_strain", "err_peak_strain", "peak_T_C", "err_peak_T"]
+          "peak_strain", "err_peak_strain", "face_strain", "err_face_strain", "peak_T_C",
+          "err_peak_T", "face_T_C", "err_face_T"]
 
 
-def run(dx: float, end: float) -> dict:
-    sim = T.taylor_simulation(dx, end=end)
+def run(dx: float, end: float, anvil: str = "plane") -> dict:
+    sim = T.taylor_simulation(dx, end=end, anvil=anvil)
     sim.step(1)                                   # compile outside the timing
     t0 = time.perf_counter()
     sim.run(until=end)
@@ -48,13 +52,18 @@ def run(dx: float, end: float) -> dict:
                 diameter_mm=m["diameter"] * 1e3, err_diameter=e["diameter"],
                 err_diameter_max=e["diameter_max"],
                 peak_strain=m["peak_strain"], err_peak_strain=e["peak_strain"],
-                peak_T_C=m["peak_temperature"], err_peak_T=e["peak_temperature"])
+                face_strain=m["face_strain"], err_face_strain=e["face_strain"],
+                peak_T_C=m["peak_temperature"], err_peak_T=e["peak_temperature"],
+                face_T_C=m["face_temperature"], err_face_T=e["face_temperature"])
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, nargs="+", default=[T.DX_COARSE, T.DX_MEDIUM, T.DX_FINE])
     ap.add_argument("--end", type=float, default=8e-5)
+    ap.add_argument("--anvil", choices=("plane", "wall"), default="plane",
+                    help="the project's symmetry plane (default) or a rigid frictionless wall "
+                         "with penalty contact")
     ap.add_argument("--out", default=os.path.join("out", "benchmarks"))
     a = ap.parse_args(argv)
     import numba
@@ -65,11 +74,12 @@ def main(argv=None):
           f"peak temperature {T.REF_PEAK_TEMPERATURE:.0f} C")
     head = (f"{'dx mm':>6} {'across':>6} {'particles':>9} {'steps':>6} {'wall s':>8} "
             f"{'p-steps/s':>10} {'L mm':>7} {'err':>7} {'D mm':>7} {'err':>7} "
-            f"{'D max':>7} {'eps_p':>6} {'err':>7} {'T C':>5} {'err':>7}")
+            f"{'D max':>7} {'eps_p':>6} {'err':>7} {'face':>5} {'err':>7} {'T C':>5} {'err':>7} "
+            f"{'face':>5} {'err':>7}")
     print(head)
     rows = []
     for dx in a.dx:
-        r = run(dx, a.end)
+        r = run(dx, a.end, a.anvil)
         rows.append(r)
         print(f"{r['dx_mm']:>6.3f} {r['across']:>6d} {r['particles']:>9d} {r['steps']:>6d} "
               f"{r['wall_s']:>8.1f} {r['particle_steps_per_s']:>10.3g} "
@@ -77,9 +87,12 @@ def main(argv=None):
               f"{r['diameter_mm']:>7.2f} {100 * r['err_diameter']:>+6.1f}% "
               f"{100 * r['err_diameter_max']:>+6.1f}% "
               f"{r['peak_strain']:>6.2f} {100 * r['err_peak_strain']:>+6.1f}% "
-              f"{r['peak_T_C']:>5.0f} {100 * r['err_peak_T']:>+6.1f}%", flush=True)
+              f"{r['face_strain']:>5.2f} {100 * r['err_face_strain']:>+6.1f}% "
+              f"{r['peak_T_C']:>5.0f} {100 * r['err_peak_T']:>+6.1f}% "
+              f"{r['face_T_C']:>5.0f} {100 * r['err_face_T']:>+6.1f}%", flush=True)
     os.makedirs(a.out, exist_ok=True)
-    with open(os.path.join(a.out, "sph_taylor_bar.csv"), "w", newline="") as f:
+    tag = "" if a.anvil == "plane" else "_wall"
+    with open(os.path.join(a.out, f"sph_taylor_bar{tag}.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
         w.writeheader()
         w.writerows(rows)
@@ -89,17 +102,18 @@ def main(argv=None):
     fig, ax = plt.subplots(figsize=(6, 4))
     t = [r["wall_s"] for r in rows]
     for key, label in (("err_length", "final length"), ("err_diameter", "foot diameter"),
-                       ("err_peak_strain", "peak plastic strain")):
+                       ("err_peak_strain", "peak plastic strain"),
+                       ("err_face_strain", "plastic strain, FE element 1")):
         ax.loglog(t, [max(abs(r[key]), 1e-4) for r in rows], "o-", label=label)
     ax.axhline(0.02, ls=":", c="grey")
     ax.axhline(0.05, ls="--", c="grey")
     ax.set_xlabel("wall time [s]")
     ax.set_ylabel("|relative error| vs FE reference")
-    ax.set_title("Taylor bar 42CrMo4, 3D UL-SPH")
+    ax.set_title(f"Taylor bar 42CrMo4, 3D UL-SPH, anvil: {a.anvil}")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "sph_taylor_bar.png"), dpi=120)
-    print(f"wrote {a.out}/sph_taylor_bar.csv and .png")
+    fig.savefig(os.path.join(a.out, f"sph_taylor_bar{tag}.png"), dpi=120)
+    print(f"wrote {a.out}/sph_taylor_bar{tag}.csv and .png")
 
 
 if __name__ == "__main__":

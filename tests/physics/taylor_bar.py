@@ -5,7 +5,12 @@ A 42CrMo4 cylinder, L0 = 32.4 mm long, R0 = 3.2 mm radius, hits a rigid friction
 287 m/s; Johnson-Cook flow stress (A = 806 MPa, B = 614 MPa, n = 0.168, C = 0.0089, m = 1.1),
 adiabatic heating (Taylor-Quinney 0.9), 80 us. Finite-element reference (code-to-code):
 final length 26.55 mm, foot diameter 11.16-11.22 mm, peak plastic strain 1.81-1.84,
-peak temperature 591-597 C.
+peak temperature 591-597 C. The parameters are those of the Taylor example of Pantale's
+explicit finite-element code DynELA, whose script builds an axisymmetric model of 5 x 50
+four-node elements: the impact face's nodes slide on the wall but are held on it (here the
+symmetry plane y = 0), the final radius is that of the face's outer node, the length the height
+of the top node on the axis, and the strain and temperature histories are those of the element
+at the axis on the face (``measure``'s ``face_strain``).
 """
 
 from __future__ import annotations
@@ -31,14 +36,26 @@ REF_PEAK_STRAIN = 1.825         # (1.81-1.84)
 REF_PEAK_TEMPERATURE = 594.0    # degC (591-597)
 
 
-def taylor_project(dx: float, end: float = 8e-5, H_over_dx: float = 3.0, **overrides) -> dict:
+def taylor_project(dx: float, end: float = 8e-5, H_over_dx: float = 3.0, anvil: str = "plane",
+                   **overrides) -> dict:
     """The project of ``projects/validation/taylor_bar_3d.json`` at sample distance ``dx`` [m]
-    (smoothingLength = ``H_over_dx`` dx), ending at ``end`` [s]; ``overrides`` set other keys."""
+    (smoothingLength = ``H_over_dx`` dx), ending at ``end`` [s]; ``anvil``: "plane" (the
+    project's symmetry plane y = 0) or "wall" (a rigid frictionless Floor box under the bar,
+    penalty contact: the bar may rebound); ``overrides`` set other keys."""
     data = json.loads(PROJECT_3D.read_text())
     for entry in data["sampleDistanceTable"]:
         entry["value"] = dx
     data["smoothingLength"] = H_over_dx * dx
     data["maxSimulationTime"] = end
+    if anvil == "wall":
+        data["symmetryPlanes"] = []
+        data["sampleDistanceTable"].append({"material": "Floor", "value": dx})
+        data["dryFrictionTable"] = [{"material1": "42CrMo4", "material2": "Floor", "value": 0.0}]
+        data["bodies"].append({"name": "wall", "material": "Floor", "fixed": True,
+                               "geometry": {"box": {"center": [0.0, -1e-3, 0.0],
+                                                    "size": [0.016, 2e-3, 0.016]}}})
+    elif anvil != "plane":
+        raise ValueError(f"anvil must be 'plane' or 'wall', got {anvil!r}")
     data.update(overrides)
     return data
 
@@ -74,7 +91,13 @@ def measure(sim: Simulation) -> dict:
       undeformed bar it is exactly ``2 R0`` at any resolution (twice the largest radius plus a
       half spacing overstates the jagged cylinder lattice by 8-9 % at 8 across before anything
       moves). ``diameter_max`` takes the stretch of the face particle farthest from the axis;
-    - the peak equivalent plastic strain, the peak temperature [degC], the particle count.
+    - the peak equivalent plastic strain and the peak temperature [degC] over the bar;
+    - ``face_strain``, ``face_temperature``: their means over the material of the reference's
+      first element (the finite-element model, DynELA's Taylor example: 5 x 50 axisymmetric
+      elements, reports the peak values as the history of its element at the axis on the
+      impact face, ``r0 < R0/5``, ``y0 < L0/50``): the like-for-like comparison with that
+      mesh, whose element cannot show a strain peak finer than itself;
+    - the particle count.
     """
     st = sim.state
     bar = (st.body == 0)
@@ -94,7 +117,15 @@ def measure(sim: Simulation) -> dict:
     diameter_max = 2.0 * R0 * float(radial[k] / radial0[k])
     eps = st.extra.get("plastic_strain")
     temp = st.extra.get("temperature")
+    y0 = x0[:, 1] - (x0[:, 1].min() - r)            # height above the face in the reference
+    element = (radial0 < R0 / 5.0) & (y0 < L0 / 50.0)
+    if not element.any():                            # coarser than the element: the nearest
+        element = face & (radial0 <= radial0[face].min() + 1e-12)
+    face_strain = float(eps[bar][element].mean()) if eps is not None else math.nan
+    face_temperature = (float(temp[bar][element].mean()) - 273.15 if temp is not None
+                        else math.nan)
     return dict(length=length, diameter=diameter, diameter_max=diameter_max,
+                face_strain=face_strain, face_temperature=face_temperature,
                 peak_strain=float(eps[bar].max()) if eps is not None else math.nan,
                 peak_temperature=float(temp[bar].max()) - 273.15 if temp is not None else math.nan,
                 particles=int(bar.sum()))
@@ -105,5 +136,7 @@ def errors(m: dict) -> dict:
     return dict(length=m["length"] / REF_LENGTH - 1.0,
                 diameter=m["diameter"] / REF_DIAMETER - 1.0,
                 diameter_max=m["diameter_max"] / REF_DIAMETER - 1.0,
+                face_strain=m["face_strain"] / REF_PEAK_STRAIN - 1.0,
+                face_temperature=m["face_temperature"] / REF_PEAK_TEMPERATURE - 1.0,
                 peak_strain=m["peak_strain"] / REF_PEAK_STRAIN - 1.0,
                 peak_temperature=m["peak_temperature"] / REF_PEAK_TEMPERATURE - 1.0)

@@ -2,10 +2,11 @@
 
 The acceptance bar of the issue (final length within 2 %, foot diameter within 5 %, peak
 plastic strain within 10 % of the finite-element reference) is checked by
-``benchmarks/sph_taylor_bar.py`` at 16 particles across the diameter. CI runs the coarse bar
-(dx = 0.8 mm, 8 particles across the diameter, about 2,000 particles) with the looser bar stated
-here before any run was made: twice the issue's tolerances (length 4 %, diameter 10 %, peak
-plastic strain 20 %).
+``benchmarks/sph_taylor_bar.py`` over three resolutions. CI runs the coarse bar (41 layers,
+dx = 0.79 mm, 8.1 particles across the diameter, 2,132 particles; the anvil is the symmetry
+plane y = 0 of the project) with the looser bar stated before any run was made: twice the
+issue's tolerances (length 4 %, diameter 10 %, peak plastic strain 20 %). The measures are
+``taylor_bar.measure``'s.
 """
 
 from __future__ import annotations
@@ -36,8 +37,10 @@ def _measured(sim):
     e = T.errors(m)
     print(f"\nTaylor bar dx = {COARSE_DX * 1e3:g} mm, {m['particles']} particles, "
           f"{sim.steps} steps: length {m['length'] * 1e3:.2f} mm ({100 * e['length']:+.1f} %), "
-          f"foot diameter {m['diameter'] * 1e3:.2f} mm ({100 * e['diameter']:+.1f} %), "
-          f"peak plastic strain {m['peak_strain']:.3f} ({100 * e['peak_strain']:+.1f} %), "
+          f"foot diameter {m['diameter'] * 1e3:.2f} mm ({100 * e['diameter']:+.1f} %; farthest "
+          f"particle {100 * e['diameter_max']:+.1f} %), "
+          f"peak plastic strain {m['peak_strain']:.3f} ({100 * e['peak_strain']:+.1f} %; at the "
+          f"face centre {m['face_strain']:.3f}, {100 * e['face_strain']:+.1f} %), "
           f"peak temperature {m['peak_temperature']:.0f} C")
     return e
 
@@ -47,21 +50,33 @@ def test_taylor_bar_final_length(coarse_bar):
     assert abs(_measured(sim)["length"]) < TOL_LENGTH
 
 
-# Known shortfalls of issue 4, kept visible: these run and report their figures but do not fail
-# CI. Measured at dx = 0.8 mm (two runs): foot diameter +11.7 / +12.2 %, peak plastic strain
-# +79 / +118 % (the maximum sits in the lowest particle layer at mid-radius and differs from
-# run to run; the value at the centre of the impact face is 1.79). Not strict, because the
-# diameter lies close to its bar.
-@pytest.mark.xfail(strict=False, reason="foot diameter 12 % wide at dx = 0.8 mm (bar 10 %)")
+# A known shortfall of issue 4, kept visible: it runs and reports its figure but does not fail
+# CI. Measured at 41 layers: the rim of the impact face stretches 11.8 % more than the
+# reference's outer node (the face particle farthest from the axis: 9.5 %). Not strict, because
+# the diameter lies close to its bar.
+@pytest.mark.xfail(strict=False, reason="foot diameter 11.8 % wide at 41 layers (bar 10 %)")
 def test_taylor_bar_foot_diameter(coarse_bar):
     sim, _ = coarse_bar
     assert abs(_measured(sim)["diameter"]) < TOL_DIAMETER
 
 
-@pytest.mark.xfail(strict=False, reason="peak plastic strain 79-118 % high (bar 20 %)")
 def test_taylor_bar_peak_plastic_strain(coarse_bar):
+    """The largest plastic strain of the bar, and the mean over the material of the reference's
+    element at the centre of the impact face (where the reference reports its peak)."""
     sim, _ = coarse_bar
-    assert abs(_measured(sim)["peak_strain"]) < TOL_PEAK_STRAIN
+    e = _measured(sim)
+    assert abs(e["peak_strain"]) < TOL_PEAK_STRAIN
+    assert abs(e["face_strain"]) < TOL_PEAK_STRAIN
+
+
+def test_taylor_bar_stays_on_the_anvil(coarse_bar):
+    """The symmetry plane holds the impact face: no particle below it, none put back by the
+    safety net of ``symmetry.reflect_crossed``, and the face slid outwards on it."""
+    sim, _ = coarse_bar
+    st = sim.state
+    assert st.x[:, 1].min() > 0.0
+    assert sim.solver.solid_model.reflected == 0
+    assert T.measure(sim)["diameter"] > 1.5 * 2 * T.R0
 
 
 def test_taylor_bar_is_plastic_heated_and_at_rest(coarse_bar):
