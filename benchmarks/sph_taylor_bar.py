@@ -14,7 +14,7 @@ Prints a table, writes ``sph_taylor_bar.csv`` and a log-log plot of |error| agai
 ``sph_taylor_bar.png`` into ``--out``.
 
     python benchmarks/sph_taylor_bar.py [--dx 0.7902e-3 0.5786e-3 0.4101e-3] [--anvil wall]
-                                        [--out DIR]
+                                        [--quarter [ACROSS ...]] [--out DIR]
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ FIELDS = ["dx_mm", "across", "particles", "steps", "wall_s", "particle_steps_per
           "err_peak_T", "face_T_C", "err_face_T"]
 
 
-def run(dx: float, end: float, anvil: str = "plane") -> dict:
-    sim = T.taylor_simulation(dx, end=end, anvil=anvil)
+def run(dx: float, end: float, anvil: str = "plane", quarter: bool = False) -> dict:
+    sim = T.taylor_simulation(dx, end=end, anvil=anvil, quarter=quarter)
     sim.step(1)                                   # compile outside the timing
     t0 = time.perf_counter()
     sim.run(until=end)
@@ -61,6 +61,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, nargs="+", default=[T.DX_COARSE, T.DX_MEDIUM, T.DX_FINE])
     ap.add_argument("--end", type=float, default=8e-5)
+    ap.add_argument("--quarter", type=int, nargs="*", metavar="ACROSS",
+                    help="quarter models (symmetry planes x = 0, z = 0) with these particle "
+                         "counts across the diameter (default without values: "
+                         + " ".join(map(str, T.QUARTER_ACROSS)) + ")")
     ap.add_argument("--anvil", choices=("plane", "wall"), default="plane",
                     help="the project's symmetry plane (default) or a rigid frictionless wall "
                          "with penalty contact")
@@ -78,8 +82,10 @@ def main(argv=None):
             f"{'face':>5} {'err':>7}")
     print(head)
     rows = []
-    for dx in a.dx:
-        r = run(dx, a.end, a.anvil)
+    quarter = a.quarter is not None
+    dxs = ([2 * T.R0 / k for k in (a.quarter or T.QUARTER_ACROSS)] if quarter else a.dx)
+    for dx in dxs:
+        r = run(dx, a.end, a.anvil, quarter)
         rows.append(r)
         print(f"{r['dx_mm']:>6.3f} {r['across']:>6d} {r['particles']:>9d} {r['steps']:>6d} "
               f"{r['wall_s']:>8.1f} {r['particle_steps_per_s']:>10.3g} "
@@ -91,7 +97,7 @@ def main(argv=None):
               f"{r['peak_T_C']:>5.0f} {100 * r['err_peak_T']:>+6.1f}% "
               f"{r['face_T_C']:>5.0f} {100 * r['err_face_T']:>+6.1f}%", flush=True)
     os.makedirs(a.out, exist_ok=True)
-    tag = "" if a.anvil == "plane" else "_wall"
+    tag = ("" if a.anvil == "plane" else "_wall") + ("_quarter" if quarter else "")
     with open(os.path.join(a.out, f"sph_taylor_bar{tag}.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
         w.writeheader()
@@ -109,7 +115,8 @@ def main(argv=None):
     ax.axhline(0.05, ls="--", c="grey")
     ax.set_xlabel("wall time [s]")
     ax.set_ylabel("|relative error| vs FE reference")
-    ax.set_title(f"Taylor bar 42CrMo4, 3D UL-SPH, anvil: {a.anvil}")
+    ax.set_title(f"Taylor bar 42CrMo4, 3D UL-SPH, anvil: {a.anvil}"
+                 + (", quarter model" if quarter else ""))
     ax.legend()
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, f"sph_taylor_bar{tag}.png"), dpi=120)

@@ -72,6 +72,10 @@ PARAMS: list[Param] = [
           "Lattice the bodies are sampled on: \"cubic\" (the seed's, 6 nearest neighbours) or "
           "\"hcp\" (hexagonal close packed, 12; triangular in 2D).", "all",
           choices=("cubic", "hcp"), new=True),
+    Param("latticeOrigin", "vec", "m", DERIVED,
+          "A point every body's lattice passes through. Default: each lattice is centred on "
+          "its body's bounding box. With symmetryPlanes through the origin, [s/2, s/2, s/2] "
+          "puts the particles half a sample distance s off each plane.", "all", new=True),
     Param("maxSimulationTime", "float", "s", 0.01,
           "Simulated time at which a run stops (chipsim run --until overrides).", "run",
           positive=True),

@@ -261,11 +261,13 @@ def build_scene(spec, force: bool = False) -> Scene:
     """Sample every body of the scene into one State (particles grouped body by body)."""
     check_memory(spec, force=force)
     d, lattice = spec.dim, spec["samplingLattice"]
+    origin = spec["latticeOrigin"]
+    origin = None if origin is None else list(origin[:d])
     names = spec.material_names
     chunks = []
     for p in plan_scene(spec):
         s = spec.sample_distance(p.material)
-        x = sample(p.shape, s, lattice=lattice, dim=d)
+        x = sample(p.shape, s, lattice=lattice, dim=d, origin=origin)
         if x.shape[0] == 0:
             raise ProjectError(f"body '{p.name}' has no particles at sample distance {s:g} m",
                                p.size_key, source=spec.source)

@@ -37,11 +37,14 @@ REF_PEAK_TEMPERATURE = 594.0    # degC (591-597)
 
 
 def taylor_project(dx: float, end: float = 8e-5, H_over_dx: float = 3.0, anvil: str = "plane",
-                   **overrides) -> dict:
+                   quarter: bool = False, **overrides) -> dict:
     """The project of ``projects/validation/taylor_bar_3d.json`` at sample distance ``dx`` [m]
     (smoothingLength = ``H_over_dx`` dx), ending at ``end`` [s]; ``anvil``: "plane" (the
     project's symmetry plane y = 0) or "wall" (a rigid frictionless Floor box under the bar,
-    penalty contact: the bar may rebound); ``overrides`` set other keys."""
+    penalty contact: the bar may rebound); ``quarter``: only the quarter x, z > 0 with the
+    symmetry planes x = 0 and z = 0 and the lattice through (dx/2, dx/2, dx/2) (a quarter of
+    the particles; the full bar's lattice is then the one with an even count across, see
+    ``QUARTER_ACROSS``); ``overrides`` set other keys."""
     data = json.loads(PROJECT_3D.read_text())
     for entry in data["sampleDistanceTable"]:
         entry["value"] = dx
@@ -56,6 +59,15 @@ def taylor_project(dx: float, end: float = 8e-5, H_over_dx: float = 3.0, anvil: 
                                                     "size": [0.016, 2e-3, 0.016]}}})
     elif anvil != "plane":
         raise ValueError(f"anvil must be 'plane' or 'wall', got {anvil!r}")
+    if quarter:
+        bar = data["bodies"][0]
+        bar["geometry"] = {"intersection": [
+            bar["geometry"],
+            {"box": {"center": [R0, 0.5 * L0, R0], "size": [2 * R0, 2 * L0, 2 * R0]}}]}
+        data["symmetryPlanes"] = data["symmetryPlanes"] + [
+            {"point": [0.0, 0.0, 0.0], "normal": [1.0, 0.0, 0.0]},
+            {"point": [0.0, 0.0, 0.0], "normal": [0.0, 0.0, 1.0]}]
+        data["latticeOrigin"] = [0.5 * dx] * 3
     data.update(overrides)
     return data
 
@@ -77,6 +89,11 @@ def layer_dx(n_layers: int) -> float:
 #: particles cover pi R0^2 within 1 % (+0.9, +0.9, +0.4 %; at 40, 60 and 80 layers the cubic
 #: lattice's jagged circle gives +6.1, +1.5 and -2.1 % of the mass)
 DX_COARSE, DX_MEDIUM, DX_FINE = layer_dx(41), layer_dx(56), layer_dx(79)
+
+#: particles across the diameter for quarter models (``taylor_project(quarter=True)``,
+#: dx = 2 R0 / across): counts whose lattice covers the cross-section within 0.6 % (+0.6 %,
+#: +0.6 %, -1.0 %, +0.04 %); the top end is within half a spacing of L0
+QUARTER_ACROSS = (18, 20, 24, 28)
 
 
 def measure(sim: Simulation) -> dict:

@@ -109,3 +109,22 @@ def test_bodies_scene_2d_rings():
     r = np.linalg.norm(st.x[st.body == 0] - [-0.041, 0.0], axis=1)
     assert r.min() >= 0.03 and r.max() <= 0.04
     assert (st.v[st.body == 1] == [-237.9, 0.0]).all()
+
+
+def test_lattice_origin_puts_every_lattice_through_the_point():
+    """latticeOrigin: the particles of every body sit on the lattice through the point (here
+    half a spacing off the planes x = 0 and y = 0, as symmetry planes want), not centred on
+    the body (a 3.6 x 3.6 box centred has its lattice 0.3 s off its faces)."""
+    s = 1e-3
+    data = {"sceneType": "SPH_BODIES", "dimension": 2,
+            "sampleDistanceTable": [{"material": "Steel", "value": s}],
+            "bodies": [{"name": "b", "material": "Steel",
+                        "geometry": {"box": {"center": [1.8e-3, 1.8e-3, 0.0],
+                                             "size": [3.6e-3, 3.6e-3, 0.01]}}}]}
+    centred = build_scene(parse_project(data)).state.x
+    assert centred.min(axis=0) == pytest.approx([0.3e-3, 0.3e-3])
+    data["latticeOrigin"] = [0.5 * s, 0.5 * s, 0.0]
+    x = build_scene(parse_project(data)).state.x
+    assert x.min(axis=0) == pytest.approx([0.5e-3, 0.5e-3])
+    steps = (x - 0.5 * s) / s
+    assert np.allclose(steps, np.round(steps), atol=1e-9)

@@ -107,6 +107,31 @@ def test_taylor_bar_on_its_anvil_equals_two_bars_colliding_3d():
     assert half.solver.solid_model.reflected == 0
 
 
+def test_quarter_taylor_bar_with_three_planes_equals_the_full_impact_3d():
+    """The quarter bar x, z > 0 on the anvil (three planes: images under one, two and three of
+    them) against the full symmetric impact of two bars: the same to round-off."""
+    dx = 2 * T.R0 / 8
+    length = 6 * dx
+    q = T.taylor_project(dx, quarter=True)
+    q["bodies"][0]["geometry"]["intersection"][0]["cylinder"].update(
+        height=length, center=[0.0, 0.5 * length, 0.0])
+    full_data = T.taylor_project(dx)
+    full_data["symmetryPlanes"] = []
+    full_data["latticeOrigin"] = [0.5 * dx] * 3
+    full_data["bodies"][0]["geometry"] = {"cylinder": {"center": [0, 0, 0], "radius": T.R0,
+                                                       "height": 2 * length, "axis": "y"}}
+    quarter = simulation(q, lambda x: np.tile([0.0, -287.0, 0.0], (x.shape[0], 1)))
+    full = simulation(full_data, lambda x: np.stack(
+        [0 * x[:, 0], np.where(x[:, 1] > 0, -287.0, 287.0), 0 * x[:, 0]], axis=1))
+    assert 8 * quarter.state.n == full.state.n
+    assert set(np.unique(quarter.solver.solid_model._ghosts[1])) == set(range(1, 8))
+    k = matched(quarter, full, dx)
+    quarter.step(30)
+    full.step(30)
+    assert np.abs(quarter.state.a - full.state.a[k]).max() < 1e-9 * np.abs(full.state.a).max()
+    assert np.abs(quarter.state.x - full.state.x[k]).max() < 1e-12
+
+
 @pytest.mark.parametrize("planes, words", [
     ({"point": [0, 0, 0]}, "expected a list of planes"),
     ([{"point": [0, 0, 0]}], "symmetryPlanes[0]"),
@@ -151,3 +176,24 @@ def test_a_particle_across_the_plane_is_reflected_back():
     assert moved == 1
     assert np.allclose(x, [[0.5, 0.1], [0.2, 0.3]])
     assert np.allclose(v, [[1.0, 2.0], [0.0, -1.0]])
+
+
+def test_save_load_continue_is_bit_identical_with_planes(tmp_path):
+    """The quarter block of the first test: 60 steps, save, 60 more, against a run loaded
+    from the file (the ghosts are rebuilt from the loaded state)."""
+    c = 2.0e4
+    planes = [{"point": [0, 0, 0], "normal": [1, 0, 0]}, {"point": [0, 0, 0], "normal": [0, 1, 0]}]
+    data = steel_block((6 * S, 4 * S), (3 * S, 2 * S), planes)
+    data["bodies"][0]["velocity"] = [0.0, -0.5 * c * 4 * S, 0.0]
+    sim = Simulation.from_dict(data)
+    sim.run(steps=60)
+    path = tmp_path / "mirror.h5"
+    sim.save(path)
+    sim.run(steps=60)
+    other = Simulation.load(path)
+    other.run(steps=60)
+    a, b = sim.state, other.state
+    for name in ("x", "v", "a", "rho"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    for name in a.extra:
+        assert np.array_equal(a.extra[name], b.extra[name]), name
