@@ -206,20 +206,14 @@ def _jc_residual(prm, q_tr, G3, eps_p, d, dt, T):
 
 
 @njit(cache=True)
-def radial_return(s, G, model, prm, eps_p, dt, T):
-    """J2 radial return (Wilkins 1964; Simo & Hughes 1998 box 3.2) of the trial deviatoric
-    stress ``s`` (3x3 [Pa], modified in place to the returned stress) with shear modulus G [Pa],
-    flow model ``model``/``prm``, equivalent plastic strain eps_p [-] before the step, time step
-    dt [s] (plastic strain rate d/dt for rate-dependent models) and temperature T [K].
-
-    Returns the plastic strain increment d = Delta eps_p >= 0 solving
-    q_tr - 3 G d = sigma_y(eps_p + d, d/dt, T), q_tr = sqrt(3/2 s:s); 0 with ``s`` unchanged when
-    the trial state is elastic (q_tr <= sigma_y(eps_p, 0, T)) or the model is FLOW_ELASTIC.
-    Closed form for FLOW_PERFECT / FLOW_LINEAR, bracketed Newton for FLOW_JC.
-    """
+def plastic_increment(q_tr, G, model, prm, eps_p, dt, T):
+    """The plastic strain increment d = Delta eps_p >= 0 of ``radial_return`` for a trial
+    deviator of von Mises stress ``q_tr`` [Pa] (arguments as there): 0 when the trial state is
+    elastic or the model is FLOW_ELASTIC; the returned deviator is ``s_tr`` times
+    ``max(1 - 3 G d / q_tr, 0)``. Scalar arguments only, for compiled callers that keep the
+    stress in registers."""
     if model == FLOW_ELASTIC:
         return 0.0
-    q_tr = von_mises(s)
     sy0 = flow_stress(model, prm, eps_p, 0.0, T)
     f = q_tr - sy0
     if f <= 0.0 or q_tr <= 0.0:
@@ -257,6 +251,28 @@ def radial_return(s, G, model, prm, eps_p, dt, T):
                 if abs(du) <= RR_TOL or abs(g) <= RR_TOL * q_tr:
                     break
         # g(hi) >= 0: no hardening over the bracket (T >= Tmelt): d = hi, zero stress
+    return d
+
+
+@njit(cache=True)
+def radial_return(s, G, model, prm, eps_p, dt, T):
+    """J2 radial return (Wilkins 1964; Simo & Hughes 1998 box 3.2) of the trial deviatoric
+    stress ``s`` (3x3 [Pa], modified in place to the returned stress) with shear modulus G [Pa],
+    flow model ``model``/``prm``, equivalent plastic strain eps_p [-] before the step, time step
+    dt [s] (plastic strain rate d/dt for rate-dependent models) and temperature T [K].
+
+    Returns the plastic strain increment d = Delta eps_p >= 0 solving
+    q_tr - 3 G d = sigma_y(eps_p + d, d/dt, T), q_tr = sqrt(3/2 s:s); 0 with ``s`` unchanged when
+    the trial state is elastic (q_tr <= sigma_y(eps_p, 0, T)) or the model is FLOW_ELASTIC.
+    Closed form for FLOW_PERFECT / FLOW_LINEAR, bracketed Newton for FLOW_JC.
+    """
+    if model == FLOW_ELASTIC:
+        return 0.0
+    q_tr = von_mises(s)
+    d = plastic_increment(q_tr, G, model, prm, eps_p, dt, T)
+    if d == 0.0:
+        return 0.0
+    G3 = 3.0 * G
     scale = 1.0 - G3 * d / q_tr
     if scale < 0.0:
         scale = 0.0

@@ -103,10 +103,18 @@ def grad_factor(kg, r, H, sg, tc):
 # ----------------------------------------------------------------------------------------------
 
 @njit(cache=True, inline="always")
-def _material_update(i, mt, l00, l01, l02, l10, l11, l12, l20, l21, l22, dt, heat, dTc,
-                     rho, rho_new, T, T_new, s, p, e, vm, eps_p, eps_dot, dmg, failed, mat,
-                     flow, eos, prm):
-    """Advance particle ``i`` by ``dt`` with the velocity gradient ``l`` (3x3, [1/s]).
+def _material_update(lt, dt, heat, dTc, ri, Ti, ot, p0, e0, ep0, ed0, dmg0, fo, G, Kb, rho0,
+                     fl, eo, prm, mt):
+    """Advance one particle by ``dt`` with the velocity gradient ``lt`` (3x3 row-major, [1/s]),
+    from its state at ``t`` (density ``ri``, temperature ``Ti``, deviatoric stress ``ot``
+    (xx, xy, xz, yy, yz, zz),
+    pressure ``p0``, specific internal energy ``e0``, plastic strain ``ep0`` and rate ``ed0``,
+    damage ``dmg0``, failure flag ``fo``: 1 for a failed particle) with its material's shear and bulk moduli
+    ``G``, ``Kb``, reference density ``rho0``, flow and EOS codes ``fl``, ``eo`` and parameter
+    row ``prm[mt]``. Returns ``(rho', s' (6), p', e', sigma_eq', eps_p', eps_dot', D', failed',
+    T')``. Scalars in, scalars out: the caller loads and stores the particle's arrays (an inline
+    function taking arrays costs two atomic reference-count updates per array and particle, which
+    numba cannot prune across this function's branches).
 
     - density (continuity, trapezoidal in time, stays positive):
       ``rho' = rho (1 - dt tr(L)/2) / (1 + dt tr(L)/2)``;
@@ -115,7 +123,7 @@ def _material_update(i, mt, l00, l01, l02, l10, l11, l12, l20, l21, l22, dt, hea
       objectively (Hughes & Winget 1980): ``s' = Q s Q^T + 2 G dt D'``,
       ``Q = (I - dt W/2)^-1 (I + dt W/2)`` (exactly orthogonal, so a rigid rotation keeps
       ``|s|``);
-    - J2 plasticity: ``plasticity.radial_return`` of the trial stress (flow stress at the
+    - J2 plasticity: the radial return of the trial stress (``plasticity.plastic_increment``) (flow stress at the
       temperature of the start of the step), ``eps_p += d``, ``eps_dot = d / dt``;
     - internal energy ``e' = e + dt ((s + s')/2 : D - (p + p')/2 tr(D)) / rho_mid + dt heat``
       [J/kg] (``s'`` the returned stress: elastic and plastic work, artificial-viscosity
@@ -131,22 +139,14 @@ def _material_update(i, mt, l00, l01, l02, l10, l11, l12, l20, l21, l22, dt, hea
     ``dt = 0`` (the force evaluation at the start of a run) changes nothing but recomputes the
     pressure and the von Mises stress.
     """
-    G = mat[mt, M_G]
+    l00, l01, l02, l10, l11, l12, l20, l21, l22 = lt
+    o00, o01, o02, o11, o12, o22 = ot
     row = prm[mt]
-    ri = rho[i]
     tr = l00 + l11 + l22
     rn = ri
     if dt > 0.0:
         hh = 0.5 * dt * tr
         rn = ri * (1.0 - hh) / (1.0 + hh)
-    rho_new[i] = rn
-    si = s[i]
-    o00 = si[0, 0]
-    o01 = si[0, 1]
-    o02 = si[0, 2]
-    o11 = si[1, 1]
-    o12 = si[1, 2]
-    o22 = si[2, 2]
     d00 = l00
     d11 = l11
     d22 = l22
@@ -159,8 +159,12 @@ def _material_update(i, mt, l00, l01, l02, l10, l11, l12, l20, l21, l22, dt, hea
     n11 = o11
     n12 = o12
     n22 = o22
-    broken = failed[i] != 0.0
     dep = 0.0
+    ep = ep0
+    ed = ed0
+    dmg = dmg0
+    e1 = e0
+    broken = fo != 0.0
     if dt > 0.0 and not broken:
         # Cayley rotation Q = I + k (A + A^2), A = dt W / 2, k = 2 / (1 + |a|^2)
         a = 0.25 * dt * (l01 - l10)
@@ -200,67 +204,83 @@ def _material_update(i, mt, l00, l01, l02, l10, l11, l12, l20, l21, l22, dt, hea
         n00 -= ts
         n11 -= ts
         n22 -= ts
-        if flow[mt] != PL.FLOW_ELASTIC:
-            si[0, 0] = n00
-            si[0, 1] = n01
-            si[0, 2] = n02
-            si[1, 0] = n01
-            si[1, 1] = n11
-            si[1, 2] = n12
-            si[2, 0] = n02
-            si[2, 1] = n12
-            si[2, 2] = n22
-            dep = PL.radial_return(si, G, flow[mt], row, eps_p[i], dt, T[i])
+        if fl != PL.FLOW_ELASTIC:
+            # von Mises stress of the trial deviator (the sum of plasticity.von_mises, in its
+            # order), the plastic increment and the radial return
+            acc = (n00 * n00 + n01 * n01 + n02 * n02 + n01 * n01 + n11 * n11 + n12 * n12
+                   + n02 * n02 + n12 * n12 + n22 * n22)
+            q_tr = math.sqrt(1.5 * acc)
+            dep = PL.plastic_increment(q_tr, G, fl, row, ep0, dt, Ti)
             if dep > 0.0:
-                n00 = si[0, 0]
-                n01 = si[0, 1]
-                n02 = si[0, 2]
-                n11 = si[1, 1]
-                n12 = si[1, 2]
-                n22 = si[2, 2]
-                eps_p[i] += dep
-            eps_dot[i] = dep / dt
+                scale = 1.0 - 3.0 * G * dep / q_tr
+                if scale < 0.0:
+                    scale = 0.0
+                n00 *= scale
+                n01 *= scale
+                n02 *= scale
+                n11 *= scale
+                n12 *= scale
+                n22 *= scale
+                ep = ep0 + dep
+            ed = dep / dt
     # the equation of state is linear in e: p(rho', e') = pc + pe e'
-    pc = PL.pressure(eos[mt], row, mat[mt, M_K], rn, mat[mt, M_RHO0], 0.0)
-    pe = PL.pressure(eos[mt], row, mat[mt, M_K], rn, mat[mt, M_RHO0], 1.0) - pc
+    pc = PL.pressure(eo, row, Kb, rn, rho0, 0.0)
+    pe = PL.pressure(eo, row, Kb, rn, rho0, 1.0) - pc
     if dt > 0.0:
         # internal energy with the mid-step stresses (s + s')/2, (p + p')/2: solved for e'
         sd = (0.5 * ((o00 + n00) * d00 + (o11 + n11) * d11 + (o22 + n22) * d22)
               + (o01 + n01) * d01 + (o02 + n02) * d02 + (o12 + n12) * d12)
         f = dt / (0.5 * (ri + rn))
-        e[i] = ((e[i] + f * (sd - 0.5 * (p[i] + pc) * tr) + dt * heat)
-                / (1.0 + 0.5 * f * pe * tr))
-    si[0, 0] = n00
-    si[0, 1] = n01
-    si[0, 2] = n02
-    si[1, 0] = n01
-    si[1, 1] = n11
-    si[1, 2] = n12
-    si[2, 0] = n02
-    si[2, 1] = n12
-    si[2, 2] = n22
-    pr = pc + pe * e[i]
+        e1 = ((e0 + f * (sd - 0.5 * (p0 + pc) * tr) + dt * heat)
+              / (1.0 + 0.5 * f * pe * tr))
+    pr = pc + pe * e1
     q = math.sqrt(1.5 * (n00 * n00 + n11 * n11 + n22 * n22
                          + 2.0 * (n01 * n01 + n02 * n02 + n12 * n12)))
     dT = dTc
+    fails = broken
     if dep > 0.0:
         dT += PL.plastic_heating(row, q, dep, rn)
         if row[PL.D_1] != 0.0 or row[PL.D_2] != 0.0:
-            ef = PL.failure_strain(row, -pr / q if q > 0.0 else 0.0, eps_dot[i], T[i])
-            dmg[i] += dep / ef
-            if dmg[i] >= 1.0:
-                failed[i] = 1.0
-                broken = True
-    if broken:
-        for a_ in range(3):
-            for b_ in range(3):
-                si[a_, b_] = 0.0
+            ef = PL.failure_strain(row, -pr / q if q > 0.0 else 0.0, ed, Ti)
+            dmg += dep / ef
+            if dmg >= 1.0:
+                fails = True
+    if fails:
+        n00 = 0.0
+        n01 = 0.0
+        n02 = 0.0
+        n11 = 0.0
+        n12 = 0.0
+        n22 = 0.0
         q = 0.0
         if pr < 0.0:
             pr = 0.0
+    return rn, n00, n01, n02, n11, n12, n22, pr, e1, q, ep, ed, dmg, 1.0 if fails else fo, Ti + dT
+
+
+@njit(cache=True, inline="always")
+def _store_update(i, res, rho_new, s, p, e, vm, eps_p, eps_dot, dmg, failed, T_new):
+    """Store the result ``res`` of ``_material_update`` for particle ``i`` (straight-line code,
+    so numba prunes the reference counts of these arrays)."""
+    rn, n00, n01, n02, n11, n12, n22, pr, e1, q, ep, ed, dm, fv, Tn = res
+    rho_new[i] = rn
+    s[i, 0, 0] = n00
+    s[i, 0, 1] = n01
+    s[i, 0, 2] = n02
+    s[i, 1, 0] = n01
+    s[i, 1, 1] = n11
+    s[i, 1, 2] = n12
+    s[i, 2, 0] = n02
+    s[i, 2, 1] = n12
+    s[i, 2, 2] = n22
     p[i] = pr
+    e[i] = e1
     vm[i] = q
-    T_new[i] = T[i] + dT
+    eps_p[i] = ep
+    eps_dot[i] = ed
+    dmg[i] = dm
+    failed[i] = fv
+    T_new[i] = Tn
 
 
 # ----------------------------------------------------------------------------------------------
@@ -571,9 +591,12 @@ def pass1_2d(A, active, free, material, start, index, kg, kw, H, sg, sw, tc, cor
         dTc = 0.0
         if conduct and mat[mi, M_CP] > 0.0:
             dTc = dt * cond / (rhoi * mat[mi, M_CP])
-        _material_update(i, mi, l00, l01, 0.0, l10, l11, 0.0, 0.0, 0.0, 0.0, dt, heat, dTc,
-                         rho, rho_new, T, T_new, s, p, e, vm, eps_p, eps_dot, dmg,
-                         failed, mat, flow, eos, prm)
+        res = _material_update(
+            (l00, l01, 0.0, l10, l11, 0.0, 0.0, 0.0, 0.0), dt, heat, dTc, rho[i], T[i],
+            (s[i, 0, 0], s[i, 0, 1], s[i, 0, 2], s[i, 1, 1], s[i, 1, 2], s[i, 2, 2]), p[i], e[i],
+            eps_p[i], eps_dot[i], dmg[i], failed[i], mat[mi, M_G], mat[mi, M_K],
+            mat[mi, M_RHO0], flow[mi], eos[mi], prm, mi)
+        _store_update(i, res, rho_new, s, p, e, vm, eps_p, eps_dot, dmg, failed, T_new)
         rn = rho_new[i]
         ir2 = 1.0 / (rn * rn)
         pr = p[i]
@@ -784,9 +807,12 @@ def pass1_3d(A, active, free, material, start, index, kg, kw, H, sg, sw, tc, cor
         dTc = 0.0
         if conduct and mat[mi, M_CP] > 0.0:
             dTc = dt * cond / (rhoi * mat[mi, M_CP])
-        _material_update(i, mi, l00, l01, l02, l10, l11, l12, l20, l21, l22, dt, heat, dTc,
-                         rho, rho_new, T, T_new, s, p, e, vm, eps_p, eps_dot, dmg,
-                         failed, mat, flow, eos, prm)
+        res = _material_update(
+            (l00, l01, l02, l10, l11, l12, l20, l21, l22), dt, heat, dTc, rho[i], T[i],
+            (s[i, 0, 0], s[i, 0, 1], s[i, 0, 2], s[i, 1, 1], s[i, 1, 2], s[i, 2, 2]), p[i], e[i],
+            eps_p[i], eps_dot[i], dmg[i], failed[i], mat[mi, M_G], mat[mi, M_K],
+            mat[mi, M_RHO0], flow[mi], eos[mi], prm, mi)
+        _store_update(i, res, rho_new, s, p, e, vm, eps_p, eps_dot, dmg, failed, T_new)
         rn = rho_new[i]
         ir2 = 1.0 / (rn * rn)
         pr = p[i]
