@@ -13,6 +13,7 @@ result.
 
 from __future__ import annotations
 
+import math
 import types
 
 from numba import njit
@@ -59,3 +60,70 @@ _WORK = [-1]
 def set_work(n: int) -> None:
     """Choose serial or parallel kernels by ``n`` working particles (see ``SERIAL_BELOW``)."""
     _WORK[0] = int(n)
+
+
+#: ``ModeChooser``: probe the other version once every this many calls (times the ratio of
+#: its measured cost to the current one's, so that probing a slow version costs at most about
+#: 1/PROBE_EVERY of the run), and at most every PROBE_MAX calls
+PROBE_EVERY = 40
+PROBE_MAX = 2000
+
+
+class ModeChooser:
+    """Run a group of twin kernels serial or parallel, whichever is faster on this machine now.
+
+    A parallel region waits for its slowest thread: when another process keeps one of the
+    cores busy, the scheduler parks one thread of every region for up to a time slice, and the
+    parallel version of a small scene can be several times slower than the serial one (a 2D
+    Taylor bar of 1,400 particles on 2 cores: 0.1 M particle-steps/s parallel under load
+    against 0.7 M serial). The caller times each evaluation (``record``); the chooser keeps a
+    moving average of each version's wall time and picks the faster (``pick``), trying the
+    other one now and then (two calls in a row, the first not counted: waking sleeping threads
+    or a cold cache), so it follows the load as it changes. Both versions of a twin compute the
+    same numbers, so the choice never changes a result, only the speed.
+    """
+
+    def __init__(self, parallel: bool):
+        import numba
+        self._threads = numba.get_num_threads
+        self.mode = 1 if parallel else 0          # 0 serial, 1 parallel
+        self.cost = [math.inf, math.inf]          # moving average [s] per call, by mode
+        self.calls = 0
+        self.next_probe = 4                       # (the first call compiles: not timed)
+        self._probe = 0                           # calls left in the current probe
+        self._timed = False                       # this call is timed
+
+    def pick(self) -> bool:
+        """True: run the parallel versions this call (one thread: always serial)."""
+        self._timed = False
+        if self._threads() < 2:
+            return False
+        self.calls += 1
+        self._timed = self.calls > 1
+        if self._probe == 0 and self.calls >= self.next_probe:
+            self._probe = 2
+        return (self.mode == 0) if self._probe else (self.mode == 1)
+
+    def record(self, seconds: float) -> None:
+        """The wall time [s] of the kernels of the call ``pick`` was asked for."""
+        if not self._timed:
+            return
+        if self._probe:
+            self._probe -= 1
+            if self._probe == 1:
+                return                             # the probe's first call: not counted
+            m = 1 - self.mode
+            c = self.cost[m]
+            self.cost[m] = seconds if not math.isfinite(c) else 0.5 * (c + seconds)
+            if self.cost[m] < self.cost[self.mode]:
+                self.mode = m
+            cur, other = self.cost[self.mode], self.cost[1 - self.mode]
+            ratio = other / cur if (math.isfinite(other) and cur > 0.0) else 1.0
+            self.next_probe = self.calls + int(min(PROBE_MAX, PROBE_EVERY * max(1.0, ratio)))
+            return
+        m = self.mode
+        c = self.cost[m]
+        self.cost[m] = seconds if not math.isfinite(c) else 0.9 * c + 0.1 * seconds
+        if self.cost[1 - m] < self.cost[m]:
+            # the current version got slower than the other's last estimate: try it soon
+            self.next_probe = min(self.next_probe, self.calls + PROBE_EVERY)

@@ -88,6 +88,7 @@ bit-identical): ``stress_deviator (n, 3, 3)`` [Pa], ``pressure`` [Pa], ``plastic
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -95,6 +96,7 @@ from chipsim.neighbors import VerletList, neighbor_lists
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph import plasticity as PL
 from chipsim.solvers.sph import ul_kernels as UK
+from chipsim.solvers.sph.parallel import ModeChooser
 from chipsim.solvers.sph.solid import SolidModel
 from chipsim.state import PairTable
 
@@ -182,6 +184,8 @@ class UpdatedLagrangianSolid(SolidModel):
         self.prm = np.ascontiguousarray(self.prm)
         self.active = np.ascontiguousarray(solid, np.bool_)
         self.parallel = int(self.active.sum()) >= SERIAL_BELOW
+        # serial or parallel passes, whichever is faster under the machine's load now
+        self.chooser = ModeChooser(True) if self.parallel else None
         self.free = np.ascontiguousarray(~state.fixed)
         self.table = join_table(state, self.active, self.H)
 
@@ -280,13 +284,16 @@ class UpdatedLagrangianSolid(SolidModel):
         args2 = (self.B, self.active, self.free, start, index, self.kg, self.kw, self.H,
                  self.sg, self.sw, self.tc, self.as_eps, self.as_n, state.rho, self.rho_new, T,
                  self.T_new, state.a)
-        par = self.parallel
+        par = self.chooser.pick() if self.chooser is not None else False
+        t0 = time.perf_counter()
         if self.dim == 2:
             (UK.pass1_2d.parallel if par else UK.pass1_2d.serial)(*args1)
             (UK.pass2_2d.parallel if par else UK.pass2_2d.serial)(*args2)
         else:
             (UK.pass1_3d.parallel if par else UK.pass1_3d.serial)(*args1, self.work)
             (UK.pass2_3d.parallel if par else UK.pass2_3d.serial)(*args2)
+        if self.chooser is not None:
+            self.chooser.record(time.perf_counter() - t0)
 
     @property
     def P(self):
