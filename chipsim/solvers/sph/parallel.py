@@ -25,13 +25,13 @@ SERIAL_BELOW = 4000
 class Twin:
     """A kernel compiled serial (``.serial``) and parallel (``.parallel``)."""
 
-    def __init__(self, fn):
-        self.parallel = njit(cache=True, parallel=True, nogil=True)(fn)
+    def __init__(self, fn, **options):
+        self.parallel = njit(cache=True, parallel=True, nogil=True, **options)(fn)
         clone = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + "_serial",
                                    fn.__defaults__, fn.__closure__)
         clone.__qualname__ = fn.__qualname__ + "_serial"
         clone.__doc__ = fn.__doc__
-        self.serial = njit(cache=True, nogil=True)(clone)
+        self.serial = njit(cache=True, nogil=True, **options)(clone)
         self.__doc__ = fn.__doc__
         self.__name__ = fn.__name__
         self.__wrapped__ = fn
@@ -47,8 +47,12 @@ class Twin:
         return self.parallel if n >= SERIAL_BELOW else self.serial
 
 
-def twin(fn) -> Twin:
-    return Twin(fn)
+def twin(fn=None, **options):
+    """``@twin`` or ``@twin(**njit_options)`` (e.g. ``fastmath={"contract"}``: fused
+    multiply-adds, the same in both versions)."""
+    if fn is None:
+        return lambda f: Twin(f, **options)
+    return Twin(fn, **options)
 
 
 #: the number of particles that do work (free particles), set by the solver; -1: use the size

@@ -75,6 +75,12 @@ M_COND = 5       # heat conductivity [W/(m K)]
 M_CP = 6         # specific heat [J/(kg K)]
 M_NCOL = 7
 
+#: the passes are compiled with fused multiply-add contraction (LLVM ``contract``, nothing else
+#: of fastmath: IEEE division, square root, NaN and infinity as ever): a multiply and an add
+#: become one correctly rounded operation, so sums differ from the separately rounded ones by
+#: round-off only; 20 % less time in pass 1 of the 2D Taylor bar
+FMA = {"contract"}
+
 #: a moment matrix with |det M| below this (dimensionless, ~1 inside a body) keeps the
 #: uncorrected gradient (fewer than d independent neighbours)
 SINGULAR_DET = 1e-8
@@ -465,7 +471,7 @@ def _pair_kernel(kg, kw, fused, r, H, sg, sw, tc, want_w):
 # pass 1
 # ----------------------------------------------------------------------------------------------
 
-@twin
+@twin(fastmath=FMA)
 def pass1_2d(A, active, free, material, start, index, kg, kw, H, sg, sw, tc, correct, dt,
              alpha, beta, xeps, conduct, as_eps, mat, x, m, rho, T,
              s, p, e, vm, eps_p, eps_dot, dmg, failed, flow, eos, prm,
@@ -621,7 +627,7 @@ def pass1_2d(A, active, free, material, start, index, kg, kw, H, sg, sw, tc, cor
         B[i, 11] = mat[mi, M_WDPI]
 
 
-@twin
+@twin(fastmath=FMA)
 def pass1_3d(A, active, free, material, start, index, kg, kw, H, sg, sw, tc, correct, dt,
              alpha, beta, xeps, conduct, as_eps, mat, x, m, rho, T,
              s, p, e, vm, eps_p, eps_dot, dmg, failed, flow, eos, prm,
@@ -861,7 +867,7 @@ def pass1_3d(A, active, free, material, start, index, kg, kw, H, sg, sw, tc, cor
 # pass 2
 # ----------------------------------------------------------------------------------------------
 
-@twin
+@twin(fastmath=FMA)
 def pass2_2d(B, active, free, start, index, kg, kw, H, sg, sw, tc, as_eps, n_exp,
              rho, rho_new, T, T_new, a):
     """Pass 2 in 2D: the stress and artificial-stress accelerations from the packs ``B``
@@ -924,7 +930,7 @@ def pass2_2d(B, active, free, start, index, kg, kw, H, sg, sw, tc, as_eps, n_exp
         a[i, 1] += acc1
 
 
-@twin
+@twin(fastmath=FMA)
 def pass2_3d(B, active, free, start, index, kg, kw, H, sg, sw, tc, as_eps, n_exp,
              rho, rho_new, T, T_new, a):
     """Pass 2 in 3D."""
