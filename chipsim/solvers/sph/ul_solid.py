@@ -90,7 +90,6 @@ from __future__ import annotations
 import math
 import time
 
-import numba
 import numpy as np
 
 from chipsim.neighbors import VerletList, neighbor_lists
@@ -106,8 +105,6 @@ SKIN = 0.25
 #: scenes with fewer active particles run the serial kernels (parallel.py's twins; with two
 #: passes of ~40 pairs per particle the parallel versions pay off from a few hundred)
 SERIAL_BELOW = 256
-#: smallest row chunk of the dynamically scheduled parallel passes
-PAR_CHUNK_MIN = 32
 #: temperature of the particles of other models [K]
 ROOM_TEMPERATURE = 293.15
 
@@ -189,10 +186,6 @@ class UpdatedLagrangianSolid(SolidModel):
         self.parallel = int(self.active.sum()) >= SERIAL_BELOW
         # serial or parallel passes, whichever is faster under the machine's load now
         self.chooser = ModeChooser(True) if self.parallel else None
-        # parallel passes hand out rows in chunks (dynamic scheduling): numba's default, one
-        # equal slice per thread, leaves a thread idle where the inactive rows (fixed
-        # particles of other models, appended rows) gather
-        self.chunk = max(PAR_CHUNK_MIN, n // 32)
         self.free = np.ascontiguousarray(~state.fixed)
         self.table = join_table(state, self.active, self.H)
 
@@ -292,7 +285,6 @@ class UpdatedLagrangianSolid(SolidModel):
                  self.sg, self.sw, self.tc, self.as_eps, self.as_n, state.rho, self.rho_new, T,
                  self.T_new, state.a)
         par = self.chooser.pick() if self.chooser is not None else False
-        old = numba.set_parallel_chunksize(self.chunk) if par else None
         t0 = time.perf_counter()
         if self.dim == 2:
             (UK.pass1_2d.parallel if par else UK.pass1_2d.serial)(*args1)
@@ -302,8 +294,6 @@ class UpdatedLagrangianSolid(SolidModel):
             (UK.pass2_3d.parallel if par else UK.pass2_3d.serial)(*args2)
         if self.chooser is not None:
             self.chooser.record(time.perf_counter() - t0)
-        if old is not None:
-            numba.set_parallel_chunksize(old)
 
     @property
     def P(self):
