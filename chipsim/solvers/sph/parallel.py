@@ -68,8 +68,8 @@ def set_work(n: int) -> None:
 
 #: ``ModeChooser``: probe the other version once every this many calls (times the ratio of
 #: its measured cost to the current one's, so that probing a slow version costs at most about
-#: 1/PROBE_EVERY of the run), and at most every PROBE_MAX calls
-PROBE_EVERY = 40
+#: 2/PROBE_EVERY of the run), and at most every PROBE_MAX calls
+PROBE_EVERY = 100
 PROBE_MAX = 2000
 
 
