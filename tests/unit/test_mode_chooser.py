@@ -47,6 +47,16 @@ def test_follows_the_faster_version_and_probes_rarely(two_threads):
     assert n_par >= 1000 - 2 * (1000 // PAR.PROBE_EVERY + 1)
 
 
+def test_a_sudden_load_is_followed_within_a_few_calls(two_threads):
+    """Parallel is the faster until another process takes a core at call 1000 and makes it 5x
+    slower: the chooser goes serial within 5 calls, not after a probe interval."""
+    ch = PAR.ModeChooser(True)
+    drive(ch, lambda par: 0.5 if par else 1.0, 1000)
+    assert ch.mode == 1
+    drive(ch, lambda par: 2.5 if par else 1.0, 5)
+    assert ch.mode == 0
+
+
 def test_one_thread_is_always_serial(monkeypatch):
     monkeypatch.setattr(PAR.ModeChooser, "__init__", _init_with_threads(1))
     ch = PAR.ModeChooser(True)

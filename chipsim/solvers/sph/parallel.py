@@ -127,6 +127,13 @@ class ModeChooser:
             return
         m = self.mode
         c = self.cost[m]
+        if seconds > 2.0 * self.cost[1 - m]:
+            # this call took twice the other version's estimate (another process took a
+            # core): a new regime, so restart the average here and try the other version at
+            # once rather than after the moving average has caught up
+            self.cost[m] = seconds
+            self.next_probe = min(self.next_probe, self.calls + 1)
+            return
         self.cost[m] = seconds if not math.isfinite(c) else 0.9 * c + 0.1 * seconds
         if self.cost[1 - m] < self.cost[m]:
             # the current version got slower than the other's last estimate: try it soon
