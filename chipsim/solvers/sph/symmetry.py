@@ -56,45 +56,41 @@ class MirrorPlanes:
 
 
 @njit(cache=True, nogil=True)
+def _near_all(x, i, mask, normal, offset, cutoff):
+    """Whether particle ``i`` is closer than ``cutoff`` to every plane of ``mask``."""
+    d = x.shape[1]
+    for p in range(normal.shape[0]):
+        if mask >> p & 1:
+            dist = -offset[p]
+            for a in range(d):
+                dist += x[i, a] * normal[p, a]
+            if dist >= cutoff:
+                return False
+    return True
+
+
+@njit(cache=True, nogil=True)
 def ghost_candidates(x, active, normal, offset, cutoff):
     """Ghosts ``(source, mask)`` of the active particles within ``cutoff`` of every plane of the
     mask; ``first (n + 1,)``: CSR of each particle's ghosts (ids in ``0..g-1``)."""
-    n, d = x.shape
-    k = normal.shape[0]
-    nmask = 1 << k
+    n = x.shape[0]
+    nmask = 1 << normal.shape[0]
     first = np.zeros(n + 1, np.int64)
     for i in range(n):
         c = 0
         if active[i]:
             for mask in range(1, nmask):
-                ok = True
-                for p in range(k):
-                    if mask >> p & 1:
-                        dist = -offset[p]
-                        for a in range(d):
-                            dist += x[i, a] * normal[p, a]
-                        if dist >= cutoff:
-                            ok = False
-                if ok:
+                if _near_all(x, i, mask, normal, offset, cutoff):
                     c += 1
         first[i + 1] = first[i] + c
-    g = first[n]
-    src = np.zeros(g, np.int64)
-    gmask = np.zeros(g, np.int64)
+    src = np.zeros(first[n], np.int64)
+    gmask = np.zeros(first[n], np.int64)
     for i in range(n):
         q = first[i]
         if first[i + 1] == q:
             continue
         for mask in range(1, nmask):
-            ok = True
-            for p in range(k):
-                if mask >> p & 1:
-                    dist = -offset[p]
-                    for a in range(d):
-                        dist += x[i, a] * normal[p, a]
-                    if dist >= cutoff:
-                        ok = False
-            if ok:
+            if _near_all(x, i, mask, normal, offset, cutoff):
                 src[q] = i
                 gmask[q] = mask
                 q += 1
@@ -118,6 +114,17 @@ def _image(x, j, mask, normal, offset, out):
 
 
 @njit(cache=True, nogil=True)
+def _ghost_close(x, i, j, mask, normal, offset, c2, img):
+    """Whether the image of ``j`` under ``mask`` lies closer than ``sqrt(c2)`` to ``i``."""
+    _image(x, j, mask, normal, offset, img)
+    r2 = 0.0
+    for a in range(img.shape[0]):
+        t = x[i, a] - img[a]
+        r2 += t * t
+    return r2 < c2
+
+
+@njit(cache=True, nogil=True)
 def extend_lists(x, start, index, active, first, src, gmask, normal, offset, cutoff):
     """The CSR neighbour lists of the ``n`` real particles with their ghost neighbours appended
     (row ``n + g`` for ghost ``g``): for each active ``i``, the ghosts of ``i`` and of its real
@@ -130,18 +137,11 @@ def extend_lists(x, start, index, active, first, src, gmask, normal, offset, cut
     for i in range(n):
         if not active[i]:
             continue
-        c = 0
         for q in range(start[i], start[i + 1] + 1):
             j = i if q == start[i + 1] else index[q]
             for gg in range(first[j], first[j + 1]):
-                _image(x, j, gmask[gg], normal, offset, img)
-                r2 = 0.0
-                for a in range(d):
-                    t = x[i, a] - img[a]
-                    r2 += t * t
-                if r2 < c2:
-                    c += 1
-        count[i] = c
+                if _ghost_close(x, i, j, gmask[gg], normal, offset, c2, img):
+                    count[i] += 1
     new_start = np.zeros(n + g + 1, np.int64)
     for i in range(n):
         new_start[i + 1] = new_start[i] + (start[i + 1] - start[i]) + count[i]
@@ -158,12 +158,7 @@ def extend_lists(x, start, index, active, first, src, gmask, normal, offset, cut
         for k in range(start[i], start[i + 1] + 1):
             j = i if k == start[i + 1] else index[k]
             for gg in range(first[j], first[j + 1]):
-                _image(x, j, gmask[gg], normal, offset, img)
-                r2 = 0.0
-                for a in range(d):
-                    t = x[i, a] - img[a]
-                    r2 += t * t
-                if r2 < c2:
+                if _ghost_close(x, i, j, gmask[gg], normal, offset, c2, img):
                     new_index[q] = n + gg
                     q += 1
     return new_start, new_index
