@@ -14,7 +14,7 @@ Prints a table, writes ``sph_taylor_bar.csv`` and a log-log plot of |error| agai
 ``sph_taylor_bar.png`` into ``--out``.
 
     python benchmarks/sph_taylor_bar.py [--dx 0.7902e-3 0.5786e-3 0.4101e-3] [--anvil wall]
-                                        [--quarter [ACROSS ...]] [--out DIR]
+                                        [--quarter [ACROSS ...]] [--support H/DX] [--out DIR]
 """
 
 from __future__ import annotations
@@ -31,21 +31,23 @@ sys.path.insert(0, os.path.join(HERE, "..", "tests", "physics"))
 
 import taylor_bar as T  # noqa: E402
 
-FIELDS = ["dx_mm", "across", "particles", "steps", "wall_s", "particle_steps_per_s",
+FIELDS = ["dx_mm", "across", "H_over_dx", "particles", "steps", "wall_s", "particle_steps_per_s",
           "length_mm", "err_length", "diameter_mm", "err_diameter", "err_diameter_max",
           "peak_strain", "err_peak_strain", "face_strain", "err_face_strain", "peak_T_C",
           "err_peak_T", "face_T_C", "err_face_T"]
 
 
-def run(dx: float, end: float, anvil: str = "plane", quarter: bool = False) -> dict:
-    sim = T.taylor_simulation(dx, end=end, anvil=anvil, quarter=quarter)
+def run(dx: float, end: float, anvil: str = "plane", quarter: bool = False,
+        support: float = 3.0) -> dict:
+    sim = T.taylor_simulation(dx, end=end, anvil=anvil, quarter=quarter, H_over_dx=support)
     sim.step(1)                                   # compile outside the timing
     t0 = time.perf_counter()
     sim.run(until=end)
     wall = time.perf_counter() - t0
     m = T.measure(sim)
     e = T.errors(m)
-    return dict(dx_mm=dx * 1e3, across=round(2 * T.R0 / dx), particles=m["particles"],
+    return dict(dx_mm=dx * 1e3, across=round(2 * T.R0 / dx), H_over_dx=support,
+                particles=m["particles"],
                 steps=sim.steps, wall_s=wall,
                 particle_steps_per_s=m["particles"] * sim.steps / wall,
                 length_mm=m["length"] * 1e3, err_length=e["length"],
@@ -61,6 +63,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, nargs="+", default=[T.DX_COARSE, T.DX_MEDIUM, T.DX_FINE])
     ap.add_argument("--end", type=float, default=8e-5)
+    ap.add_argument("--support", type=float, default=3.0, metavar="H/DX",
+                    help="smoothingLength (the kernel support) in sample distances (default 3, "
+                         "the project's)")
     ap.add_argument("--quarter", type=int, nargs="*", metavar="ACROSS",
                     help="quarter models (symmetry planes x = 0, z = 0) with these particle "
                          "counts across the diameter (default without values: "
@@ -76,6 +81,8 @@ def main(argv=None):
     print(f"reference: length {T.REF_LENGTH * 1e3:.2f} mm, foot diameter "
           f"{T.REF_DIAMETER * 1e3:.2f} mm, peak plastic strain {T.REF_PEAK_STRAIN:.3f}, "
           f"peak temperature {T.REF_PEAK_TEMPERATURE:.0f} C")
+    print(f"anvil {a.anvil}, kernel support H = {a.support:g} dx"
+          + (", quarter models (particles: the quarter's)" if a.quarter is not None else ""))
     head = (f"{'dx mm':>6} {'across':>6} {'particles':>9} {'steps':>6} {'wall s':>8} "
             f"{'p-steps/s':>10} {'L mm':>7} {'err':>7} {'D mm':>7} {'err':>7} "
             f"{'D max':>7} {'eps_p':>6} {'err':>7} {'face':>5} {'err':>7} {'T C':>5} {'err':>7} "
@@ -85,7 +92,7 @@ def main(argv=None):
     quarter = a.quarter is not None
     dxs = ([2 * T.R0 / k for k in (a.quarter or T.QUARTER_ACROSS)] if quarter else a.dx)
     for dx in dxs:
-        r = run(dx, a.end, a.anvil, quarter)
+        r = run(dx, a.end, a.anvil, quarter, a.support)
         rows.append(r)
         print(f"{r['dx_mm']:>6.3f} {r['across']:>6d} {r['particles']:>9d} {r['steps']:>6d} "
               f"{r['wall_s']:>8.1f} {r['particle_steps_per_s']:>10.3g} "
@@ -97,7 +104,8 @@ def main(argv=None):
               f"{r['peak_T_C']:>5.0f} {100 * r['err_peak_T']:>+6.1f}% "
               f"{r['face_T_C']:>5.0f} {100 * r['err_face_T']:>+6.1f}%", flush=True)
     os.makedirs(a.out, exist_ok=True)
-    tag = ("" if a.anvil == "plane" else "_wall") + ("_quarter" if quarter else "")
+    tag = (("" if a.anvil == "plane" else "_wall") + ("_quarter" if quarter else "")
+           + ("" if a.support == 3.0 else f"_H{a.support:g}"))
     with open(os.path.join(a.out, f"sph_taylor_bar{tag}.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
         w.writeheader()
@@ -116,7 +124,7 @@ def main(argv=None):
     ax.set_xlabel("wall time [s]")
     ax.set_ylabel("|relative error| vs FE reference")
     ax.set_title(f"Taylor bar 42CrMo4, 3D UL-SPH, anvil: {a.anvil}"
-                 + (", quarter model" if quarter else ""))
+                 + (", quarter model" if quarter else "") + f", H = {a.support:g} dx")
     ax.legend()
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, f"sph_taylor_bar{tag}.png"), dpi=120)
