@@ -67,7 +67,8 @@ class Snapshot:
     solver by name (pressure [Pa], von Mises stress [Pa], plastic strain, temperature [K],
     damage, link count...); ``rigid``: small rigid-body arrays of the solver (saved with the
     state); ``body_forces``: the force on every fixed body by name, ``tool_force`` the tool's;
-    ``energy``: energies [J] by name; ``time`` [s], ``step``, ``dt`` [s];
+    ``energy``: energies [J] by name; ``time`` [s], ``step``, ``dt`` [s]; ``surfaces``,
+    ``symmetry_planes``: rigid surfaces and mirror planes to draw (``chipsim.snapshot_geometry``);
     ``search_radius`` [m]: the neighbour search radius (smoothing length), for the grid view.
     """
 
@@ -98,13 +99,19 @@ class Snapshot:
     #: NaN where the solver does not account for a body); ``tool``: the tool body's name or ""
     body_forces: Mapping = field(default_factory=dict)
     tool: str = ""
+    #: the solver's implicit rigid surfaces where they are at this moment
+    #: (``chipsim.snapshot_geometry.RigidSurface``: triangles and outline in the body frame
+    #: plus the body's offset), and the project's symmetry planes (``SymmetryPlane``)
+    surfaces: tuple = ()
+    symmetry_planes: tuple = ()
 
     # --- construction -------------------------------------------------------------------------
 
     @classmethod
     def from_state(cls, state, energy: dict | None = None, search_radius: float = 0.0,
                    solver: str = "", source: str = "", body_forces: dict | None = None,
-                   tool: str = "") -> Snapshot:
+                   tool: str = "", surfaces: tuple = (), symmetry_planes: tuple = ()
+                   ) -> Snapshot:
         """Copy the arrays of a :class:`~chipsim.state.State` (or anything with its fields)."""
         n = int(state.x.shape[0])
         extra = {}
@@ -138,7 +145,7 @@ class Snapshot:
             search_radius=float(search_radius or 0.0), solver=solver, source=source,
             body_forces=MappingProxyType({k: _frozen(np.asarray(f, np.float64))
                                           for k, f in (body_forces or {}).items()}),
-            tool=tool)
+            tool=tool, surfaces=tuple(surfaces), symmetry_planes=tuple(symmetry_planes))
 
     @classmethod
     def from_simulation(cls, sim) -> Snapshot:
@@ -149,12 +156,16 @@ class Snapshot:
                 radius = sim.spec["smoothingLength"]
             except KeyError:
                 radius = None
+        from chipsim.snapshot_geometry import rigid_surfaces, symmetry_planes
         tool = sim.tool_body
         return cls.from_state(sim.state, energy=sim.energy(), search_radius=radius or 0.0,
                               solver=getattr(sim.solver, "name", ""),
                               source=str(getattr(sim.spec, "source", "") or ""),
                               body_forces=sim.body_forces(),
-                              tool=sim.body_names[tool] if tool is not None else "")
+                              tool=sim.body_names[tool] if tool is not None else "",
+                              surfaces=rigid_surfaces(getattr(sim.solver, "surfaces", None),
+                                                      sim.state),
+                              symmetry_planes=symmetry_planes(sim.spec))
 
     # --- properties ---------------------------------------------------------------------------
 

@@ -9,7 +9,9 @@ Data flow (DESIGN.md rule 6; pyqtgraph's GLScatterPlotItem): ``set_data(RenderDa
 stores the arrays and sets a dirty flag; ``draw`` uploads them to vertex buffer objects, which
 are reallocated only when their size grows. Sprites are sized by the formula in
 ``chipsim.render.camera`` so a particle is drawn with its true radius in world space; the
-fragment shader shades a lit pseudo-sphere and writes the sphere surface depth.
+fragment shader shades a lit pseudo-sphere and writes the sphere surface depth. Rigid surfaces
+and symmetry planes are triangles with a two-sided headlight (``mesh.vert``/``mesh.frag``):
+the opaque ones first, the translucent planes last without depth writes.
 """
 
 from __future__ import annotations
@@ -262,6 +264,7 @@ class ModernRenderer(Renderer):
     name = "modern"
     ATTRS = {"a_position": 0, "a_radius": 1, "a_color": 2}
     LINE_ATTRS = {"a_position": 0, "a_color": 2}
+    MESH_ATTRS = {"a_position": 0, "a_normal": 1, "a_color": 2}
 
     def initialize(self) -> None:
         from OpenGL import GL
@@ -275,9 +278,14 @@ class ModernRenderer(Renderer):
             "u_mode")}
         self.ul = {name: GL.glGetUniformLocation(self.line, name) for name in (
             "u_modelview", "u_projection", "u_gamma")}
-        self.buf = {k: _Buffer() for k in ("pos", "radius", "color", "lpos", "lcolor")}
+        self.mesh = compile_program("mesh.vert", "mesh.frag", self.MESH_ATTRS)
+        self.um = {name: GL.glGetUniformLocation(self.mesh, name) for name in (
+            "u_modelview", "u_projection", "u_gamma", "u_flat")}
+        self.buf = {k: _Buffer() for k in ("pos", "radius", "color", "lpos", "lcolor", "mpos",
+                                           "mnormal", "mcolor")}
         self.max_point_size = max_point_size()
         self.counts = (0, 0)
+        self.mesh_counts = (0, 0)
 
     def _upload(self) -> None:
         d = self.data
@@ -287,6 +295,14 @@ class ModernRenderer(Renderer):
         self.buf["lpos"].upload(d.lines)
         self.buf["lcolor"].upload(d.line_colors)
         self.counts = (d.count, int(d.lines.shape[0]))
+        mesh = getattr(d, "mesh_positions", None)
+        if mesh is not None and mesh.shape[0]:
+            self.buf["mpos"].upload(d.mesh_positions)
+            self.buf["mnormal"].upload(d.mesh_normals)
+            self.buf["mcolor"].upload(d.mesh_colors)
+            self.mesh_counts = (int(d.mesh_opaque), int(mesh.shape[0]) - int(d.mesh_opaque))
+        else:
+            self.mesh_counts = (0, 0)
         self._dirty = False
 
     def draw(self, camera, width: int, height: int, settings) -> None:
@@ -303,6 +319,14 @@ class ModernRenderer(Renderer):
         GL.glDisable(GL.GL_CULL_FACE)
         GL.glDisable(GL.GL_BLEND)
         gamma = float(settings.gamma)
+        n_opaque, n_clear = self.mesh_counts
+        if n_opaque:
+            # rigid surfaces, pushed a little back so their outlines and touching particles
+            # win the depth test
+            GL.glEnable(GL.GL_POLYGON_OFFSET_FILL)
+            GL.glPolygonOffset(1.0, 1.0)
+            self._draw_mesh(view, proj, gamma, settings, 0, n_opaque)
+            GL.glDisable(GL.GL_POLYGON_OFFSET_FILL)
 
         if n_points and (self.data.spheres or self.data.ring_radius > 0):
             GL.glUseProgram(self.sprite)
@@ -344,6 +368,13 @@ class ModernRenderer(Renderer):
             GL.glDrawArrays(GL.GL_LINES, 0, n_lines)
             GL.glDisableVertexAttribArray(0)
             GL.glDisableVertexAttribArray(2)
+        if n_clear:                                 # symmetry planes: translucent, last
+            GL.glEnable(GL.GL_BLEND)
+            GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
+            GL.glDepthMask(GL.GL_FALSE)
+            self._draw_mesh(view, proj, gamma, settings, n_opaque, n_clear)
+            GL.glDepthMask(GL.GL_TRUE)
+            GL.glDisable(GL.GL_BLEND)
         GL.glUseProgram(0)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
         try:
@@ -352,6 +383,20 @@ class ModernRenderer(Renderer):
         except Exception:                                   # noqa: BLE001 (core profile)
             pass
         self.restore_state()
+
+    def _draw_mesh(self, view, proj, gamma, settings, first: int, count: int) -> None:
+        from OpenGL import GL
+        GL.glUseProgram(self.mesh)
+        GL.glUniformMatrix4fv(self.um["u_modelview"], 1, GL.GL_TRUE, view)
+        GL.glUniformMatrix4fv(self.um["u_projection"], 1, GL.GL_TRUE, proj)
+        GL.glUniform1f(self.um["u_gamma"], gamma)
+        GL.glUniform1i(self.um["u_flat"], 1 if settings.shading == "flat" else 0)
+        self._bind(self.buf["mpos"], 0, 3, GL.GL_FLOAT, False)
+        self._bind(self.buf["mnormal"], 1, 3, GL.GL_FLOAT, False)
+        self._bind(self.buf["mcolor"], 2, 4, GL.GL_UNSIGNED_BYTE, True)
+        GL.glDrawArrays(GL.GL_TRIANGLES, int(first), int(count))
+        for loc in (0, 1, 2):
+            GL.glDisableVertexAttribArray(loc)
 
     @staticmethod
     def _bind(buf: _Buffer, loc: int, size: int, gltype, normalized: bool) -> None:
@@ -365,7 +410,8 @@ class ModernRenderer(Renderer):
         from OpenGL import GL
         for b in getattr(self, "buf", {}).values():
             b.delete()
-        for prog in (getattr(self, "sprite", 0), getattr(self, "line", 0)):
+        for prog in (getattr(self, "sprite", 0), getattr(self, "line", 0),
+                     getattr(self, "mesh", 0)):
             if prog:
                 GL.glDeleteProgram(prog)
         self.buf = {}

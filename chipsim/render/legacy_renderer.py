@@ -11,7 +11,10 @@ same as the modern renderer's sprites, up to d versus -z_eye off the view axis).
 points have one size per draw call, so particles are grouped by radius (usually one group per
 material). No lighting: discs in the colour-map colour, with linear fog towards the background
 as a depth cue when shading is "lit" (exact map colours with "flat"); gamma is applied to the
-colours on the CPU. Smoothing-length rings are not drawn (they need a shader).
+colours on the CPU. Smoothing-length rings are not drawn (they need a shader). Rigid surfaces
+are triangles from client-side arrays lit by the fixed-function light 0 from the eye (ambient
+0.35, the normals ``grad phi`` pointing out of the body), symmetry planes translucent and
+unlit; both with polygon offset (1.1) behind their outlines.
 """
 
 from __future__ import annotations
@@ -52,6 +55,15 @@ class LegacyRenderer(Renderer):
             ends = np.concatenate([cuts, [radius.size]])
             groups = [(int(s), int(e - s), float(radius[s])) for s, e in zip(starts, ends)]
         lcolors = np.ascontiguousarray(cm.gamma_correct(d.line_colors, gamma), np.uint8)
+        mesh = getattr(d, "mesh_positions", None)
+        if mesh is not None and mesh.shape[0]:
+            mcol = np.array(d.mesh_colors, np.uint8)
+            mcol[:, :3] = cm.gamma_correct(mcol[:, :3], gamma)
+            self._mesh = (np.ascontiguousarray(d.mesh_positions, np.float32),
+                          np.ascontiguousarray(d.mesh_normals, np.float32),
+                          np.ascontiguousarray(mcol, np.uint8), int(d.mesh_opaque))
+        else:
+            self._mesh = None
         self._arrays = (pos, colors, groups, np.ascontiguousarray(d.lines, np.float32), lcolors)
         self._gamma = gamma
         self._dirty = False
@@ -78,6 +90,7 @@ class LegacyRenderer(Renderer):
         GL.glDepthFunc(GL.GL_LESS)
         GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
         GL.glEnableClientState(GL.GL_COLOR_ARRAY)
+        mesh = getattr(self, "_mesh", None)
 
         if settings.shading == "lit":
             # fog: f = (end - d) / (end - start), 1 in front of the scene, 0.5 at its back
@@ -87,6 +100,8 @@ class LegacyRenderer(Renderer):
             GL.glFogf(GL.GL_FOG_START, max(near, 0.0))
             GL.glFogf(GL.GL_FOG_END, max(near, 0.0) + 4.0 * camera.scene_radius)
             GL.glFogfv(GL.GL_FOG_COLOR, np.array([*settings.background, 1.0], np.float32))
+        if mesh is not None and mesh[3]:
+            self._draw_mesh(mesh, 0, mesh[3], settings.shading == "lit", view)
         if self.data.spheres and pos.shape[0]:
             GL.glEnable(GL.GL_POINT_SMOOTH)
             GL.glHint(GL.GL_POINT_SMOOTH_HINT, GL.GL_NICEST)
@@ -102,8 +117,14 @@ class LegacyRenderer(Renderer):
             GL.glColorPointer(3, GL.GL_UNSIGNED_BYTE, 0, colors)
             f = camera.focal()
             for first, count, radius in groups:
+                # drawn size = S / sqrt(c d^2) with S = k size and c = k^2: the same size / d
+                # for any k; k brings S to 1 px, so a micrometre particle (size << 1 at unit
+                # distance) is not floored to 1 px before the attenuation divides by d
                 size = 2.0 * radius * f * 0.5 * height
-                GL.glPointSize(float(min(max(size, 1.0), 1e6)))
+                k = 1.0 / size if size > 0 else 1.0
+                GL.glPointParameterfv(GL_POINT_DISTANCE_ATTENUATION,
+                                      np.array([0.0, 0.0, k * k], np.float32))
+                GL.glPointSize(float(min(max(k * size, 1.0), 1e6)))
                 GL.glDrawArrays(GL.GL_POINTS, first, count)
             GL.glDisable(GL.GL_ALPHA_TEST)
             GL.glDisable(GL.GL_BLEND)
@@ -113,10 +134,54 @@ class LegacyRenderer(Renderer):
             GL.glVertexPointer(3, GL.GL_FLOAT, 0, lines)
             GL.glColorPointer(3, GL.GL_UNSIGNED_BYTE, 0, lcolors)
             GL.glDrawArrays(GL.GL_LINES, 0, int(lines.shape[0]))
+        if mesh is not None and mesh[0].shape[0] > mesh[3]:
+            GL.glEnable(GL.GL_BLEND)
+            GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
+            GL.glDepthMask(GL.GL_FALSE)
+            self._draw_mesh(mesh, mesh[3], mesh[0].shape[0] - mesh[3], False, view)
+            GL.glDepthMask(GL.GL_TRUE)
+            GL.glDisable(GL.GL_BLEND)
         GL.glDisable(GL.GL_FOG)
         GL.glDisableClientState(GL.GL_COLOR_ARRAY)
         GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
         self.restore_state()
+
+    @staticmethod
+    def _draw_mesh(mesh, first: int, count: int, lit: bool, view) -> None:
+        """Triangles ``first .. first + count`` of ``mesh`` (positions, normals, RGBA, opaque
+        count) with fixed-function lighting from the eye when ``lit``."""
+        from OpenGL import GL
+        positions, normals, colors, _opaque = mesh
+        GL.glVertexPointer(3, GL.GL_FLOAT, 0, positions)
+        GL.glColorPointer(4, GL.GL_UNSIGNED_BYTE, 0, colors)
+        if lit:
+            GL.glEnableClientState(GL.GL_NORMAL_ARRAY)
+            GL.glNormalPointer(GL.GL_FLOAT, 0, normals)
+            GL.glPushMatrix()
+            GL.glLoadIdentity()                      # light 0 fixed to the eye
+            GL.glLightfv(GL.GL_LIGHT0, GL.GL_POSITION,
+                         np.array([0.25, 0.35, 1.0, 0.0], np.float32))
+            GL.glPopMatrix()
+            GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, np.array([0.65, 0.65, 0.65, 1.0],
+                                                               np.float32))
+            GL.glLightfv(GL.GL_LIGHT0, GL.GL_SPECULAR, np.zeros(4, np.float32))
+            GL.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, np.array([0.35, 0.35, 0.35, 1.0],
+                                                                  np.float32))
+            GL.glColorMaterial(GL.GL_FRONT_AND_BACK, GL.GL_AMBIENT_AND_DIFFUSE)
+            GL.glEnable(GL.GL_COLOR_MATERIAL)
+            GL.glEnable(GL.GL_NORMALIZE)
+            GL.glEnable(GL.GL_LIGHT0)
+            GL.glEnable(GL.GL_LIGHTING)
+        GL.glEnable(GL.GL_POLYGON_OFFSET_FILL)
+        GL.glPolygonOffset(1.0, 1.0)
+        GL.glDrawArrays(GL.GL_TRIANGLES, int(first), int(count))
+        GL.glDisable(GL.GL_POLYGON_OFFSET_FILL)
+        if lit:
+            GL.glDisable(GL.GL_LIGHTING)
+            GL.glDisable(GL.GL_LIGHT0)
+            GL.glDisable(GL.GL_NORMALIZE)
+            GL.glDisable(GL.GL_COLOR_MATERIAL)
+            GL.glDisableClientState(GL.GL_NORMAL_ARRAY)
 
     def release(self) -> None:
         self._arrays = None

@@ -3,8 +3,11 @@
 ``build_render_data(snapshot, settings, ranges)`` selects the particles inside the clipping slab,
 colours them by the chosen attribute (colour map over a local, global or fixed range, or the
 material palette), and builds line lists for the vector field (arrows), the neighbour-grid
-cells and the legend. Both renderers (GLSL point sprites and GL 1.4 points) and the offscreen
-frame writer draw the same ``RenderData``, so a picture does not depend on where it is made.
+cells and the legend, and shaded triangles of the rigid surfaces (tool, anvil, floor) and the
+symmetry planes (``surface_geometry``; the particles of a body drawn as a surface are left out
+unless ``surface_particles``). Both renderers (GLSL point sprites and GL 1.4 points) and the
+offscreen frame writer draw the same ``RenderData``, so a picture does not depend on where it
+is made.
 """
 
 from __future__ import annotations
@@ -45,6 +48,9 @@ class RenderSettings:
                                              # see hidden_inside
     cull_min: int = 20000                    # ... in scenes of at least this many particles
     show_legend: bool = True
+    rigid_surfaces: bool = True              # draw rigid surfaces (tool, anvil, floor) and
+                                             # symmetry planes as shaded geometry
+    surface_particles: bool = False          # ... and also the particles of those bodies
     background: tuple = (0.11, 0.12, 0.14)   # RGB in [0, 1]
 
 
@@ -76,6 +82,13 @@ class RenderData:
     bounds: tuple                    # (lo, hi) of the whole scene, (3,) each [m]
     total: int                       # particles in the snapshot
     spheres: bool = True             # False in vector-field mode (arrows only)
+    #: shaded triangles of the rigid surfaces and symmetry planes: vertices (3 t, 3) float32
+    #: [m], normals (3 t, 3) float32, colours (3 t, 4) uint8 RGBA; the first ``mesh_opaque``
+    #: vertices are opaque (rigid bodies), the rest translucent (symmetry planes)
+    mesh_positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.float32))
+    mesh_normals: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.float32))
+    mesh_colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 4), np.uint8))
+    mesh_opaque: int = 0
 
     @property
     def count(self) -> int:
@@ -190,6 +203,73 @@ def preset_camera(snapshot, preset: str, aspect: float = 1.0):
     return cam
 
 
+#: colour of a rigid surface when the view is not coloured by material (RGB uint8)
+SURFACE_GREY = (172, 178, 190)
+#: symmetry planes: RGBA uint8 (translucent)
+PLANE_RGBA = (90, 160, 235, 80)
+#: a symmetry plane in 2D: a band this fraction of the scene's size wide on its far side
+PLANE_BAND = 0.03
+
+
+def surface_geometry(snapshot, settings: RenderSettings):
+    """(positions (3 t, 3), normals (3 t, 3), colours (3 t, 4) uint8, opaque vertex count,
+    outline lines (2 e, 3), outline colours (2 e, 3) uint8) of the rigid surfaces and
+    symmetry planes of ``snapshot`` (empty arrays when there are none or they are off)."""
+    pos, nrm, col = [np.zeros((0, 3))], [np.zeros((0, 3))], [np.zeros((0, 4), np.uint8)]
+    lines, lcol = [np.zeros((0, 3))], [np.zeros((0, 3), np.uint8)]
+    if not settings.rigid_surfaces:
+        return (*_stack_mesh(pos, nrm, col), 0, *_stack_lines(lines, lcol))
+    lo, hi = snapshot.bounds()
+    size = float((hi - lo).max()) if snapshot.n else 1.0
+    lift = np.array([0.0, 0.0, 1e-3 * size]) if snapshot.dim == 2 else np.zeros(3)
+    by_material = settings.attribute == "material"
+    for surf in snapshot.surfaces:
+        tri = surf.world_triangles().reshape(-1, 3)
+        if tri.shape[0] == 0:
+            continue
+        if by_material and surf.material >= 0:
+            rgb = cm.palette_color(surf.material).astype(np.uint8)
+        else:
+            rgb = np.array(SURFACE_GREY, np.uint8)
+        pos.append(tri)
+        nrm.append(surf.normals.reshape(-1, 3))
+        col.append(np.tile(np.r_[rgb, 255].astype(np.uint8), (tri.shape[0], 1)))
+        edge = surf.world_outline()
+        if edge.shape[0]:
+            lines.append(edge + lift)
+            lcol.append(np.tile((0.55 * rgb).astype(np.uint8), (edge.shape[0], 1)))
+    opaque = int(sum(p.shape[0] for p in pos))
+    if snapshot.symmetry_planes:
+        from chipsim.snapshot_geometry import plane_quad
+        grow = 0.05 * size
+        for plane in snapshot.symmetry_planes:
+            quad = plane_quad(plane, lo - grow, hi + grow, snapshot.dim,
+                              band=PLANE_BAND * size).reshape(-1, 3)
+            pos.append(quad)
+            nrm.append(np.tile(plane.normal if snapshot.dim == 3 else [0.0, 0.0, 1.0],
+                               (quad.shape[0], 1)))
+            col.append(np.tile(np.array(PLANE_RGBA, np.uint8), (quad.shape[0], 1)))
+            if snapshot.dim == 2:               # the plane itself: a line
+                lines.append(quad[:2] + lift)
+                lcol.append(np.tile(np.array(PLANE_RGBA[:3], np.uint8), (2, 1)))
+    return (*_stack_mesh(pos, nrm, col), opaque, *_stack_lines(lines, lcol))
+
+
+def _stack_mesh(pos, nrm, col):
+    return (np.ascontiguousarray(np.concatenate(pos), np.float32),
+            np.ascontiguousarray(np.concatenate(nrm), np.float32),
+            np.ascontiguousarray(np.concatenate(col), np.uint8))
+
+
+def _stack_lines(lines, lcol):
+    return np.concatenate(lines), np.concatenate(lcol)
+
+
+def surface_bodies(snapshot) -> np.ndarray:
+    """State body indices drawn as rigid surfaces, (k,) int64."""
+    return np.array([s.body for s in snapshot.surfaces], np.int64)
+
+
 def slab(snapshot, settings: RenderSettings) -> np.ndarray:
     """Boolean mask of the particles in the clipping slab [c - t/2, c + t/2) on one axis.
 
@@ -199,6 +279,8 @@ def slab(snapshot, settings: RenderSettings) -> np.ndarray:
     mask = np.ones(n, bool)
     if not settings.show_fixed:
         mask &= ~snapshot.fixed
+    if settings.rigid_surfaces and not settings.surface_particles and snapshot.surfaces:
+        mask &= ~np.isin(snapshot.body, surface_bodies(snapshot))   # drawn as surfaces
     if not settings.clip or n == 0:
         return mask
     axis = int(settings.clip_axis)
@@ -408,6 +490,10 @@ def build_render_data(snapshot, settings: RenderSettings,
         lines.append(seg)
         line_colors.append(np.full((seg.shape[0], 3), 150, np.uint8))
 
+    mpos, mnrm, mcol, opaque, slines, slcol = surface_geometry(snapshot, settings)
+    lines.append(slines)
+    line_colors.append(slcol)
+
     ring = float(snapshot.search_radius) if settings.smoothing_spheres else 0.0
     return RenderData(
         positions=np.ascontiguousarray(pos, np.float32),
@@ -416,4 +502,5 @@ def build_render_data(snapshot, settings: RenderSettings,
         lines=np.ascontiguousarray(np.concatenate(lines), np.float32),
         line_colors=np.ascontiguousarray(np.concatenate(line_colors), np.uint8),
         ring_radius=ring, legend=legend, bounds=(lo, hi), total=snapshot.n,
-        spheres=not settings.vector_field)
+        spheres=not settings.vector_field, mesh_positions=mpos, mesh_normals=mnrm,
+        mesh_colors=mcol, mesh_opaque=opaque)

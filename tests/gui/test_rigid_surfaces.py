@@ -1,0 +1,83 @@
+"""Rigid surfaces drawn as shaded geometry (issue 16): the cutting tool of the AISI 1045 cut is
+an implicit surface in the solver; the window draws its outline polygon, in both renderers,
+where the tool is, and it moves with the tool."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from gui_helpers import ROOT, background_rgb, image_array, project, run_steps, wait_loaded
+
+from chipsim.render import colormap as cm
+
+OXLEY = ROOT / "projects" / "cutting" / "aisi1045_oxley.json"
+
+
+def tool_mask(camera, surface, width: int, height: int, erode: int = 2) -> np.ndarray:
+    """(h, w) bool: pixels inside the tool's triangles, ``erode`` px away from its outline;
+    a CPU reference drawn with QPainter, independent of the GL code."""
+    from PySide6.QtCore import QPointF
+    from PySide6.QtGui import QColor, QImage, QPainter, QPolygonF
+    img = QImage(width, height, QImage.Format.Format_RGB32)
+    img.fill(QColor(0, 0, 0))
+    painter = QPainter(img)
+    painter.setPen(QColor(255, 255, 255))
+    painter.setBrush(QColor(255, 255, 255))
+    tri = surface.world_triangles().astype(np.float64)
+    pix = project(camera, tri.reshape(-1, 3), width, height).reshape(-1, 3, 2)
+    for t in pix:
+        painter.drawPolygon(QPolygonF([QPointF(float(c), float(r)) for c, r in t]))
+    painter.end()
+    mask = image_array(img)[:, :, 0] > 127
+    for _ in range(erode):
+        m = mask.copy()
+        m[1:, :] &= mask[:-1, :]
+        m[:-1, :] &= mask[1:, :]
+        m[:, 1:] &= mask[:, :-1]
+        m[:, :-1] &= mask[:, 1:]
+        mask = m
+    return mask
+
+
+@pytest.mark.parametrize("renderer", ["modern", "legacy"])
+def test_the_tool_is_drawn_where_it_is(qtbot, window, renderer, tmp_path):
+    wait_loaded(qtbot, window, OXLEY)
+    window.set_renderer(renderer)
+    assert window.view.renderer_name == renderer
+    snap = run_steps(qtbot, window, 20)
+    (tool,) = snap.surfaces
+    assert tool.role == "tool" and snap.material_names[tool.material] == "Tool"
+    # the surface moves with the tool's prescribed velocity (feedRate -3.33 m/s)
+    assert tool.offset[0] == pytest.approx(-3.3333333 * snap.time, rel=1e-6)
+    lo, hi = tool.bounds()
+    x_tool = snap.x[snap.body == tool.body]
+    assert lo[0] < x_tool[:, 0].min() and hi[0] > x_tool[:, 0].max()
+
+    window.flat.setChecked(True)                      # exact colours
+    window.view.update_settings(show_legend=False)
+    path = window.save_screenshot(tmp_path / f"tool_{renderer}.png")
+    from gui_helpers import read_png
+    img = read_png(path)
+    h, w = img.shape[:2]
+    inside = tool_mask(window.view.camera, tool, w, h)
+    assert inside.sum() > 0.05 * w * h                # the tool is a large part of the view
+    green = cm.palette_color(tool.material).astype(int)
+    hit = np.abs(img.astype(int) - green).max(axis=2) <= 2
+    assert hit[inside].mean() > 0.98                  # filled where the tool is...
+    outside = ~tool_mask(window.view.camera, tool, w, h, erode=0)
+    assert hit[outside].mean() < 0.002                # ...and nowhere else
+    # lit shading: the same place, shaded (darker than the flat colour, not background)
+    window.flat.setChecked(False)
+    lit = image_array(window.view.grab_image())
+    shade = lit[inside].astype(int)
+    assert np.abs(shade - background_rgb(window.view.settings)).max(axis=1).min() > 30
+    # switched off (and the tool particles hidden), the view is background there
+    window.view.update_settings(rigid_surfaces=False, show_fixed=False)
+    off = image_array(window.view.grab_image())
+    bg = np.abs(off.astype(int) - background_rgb(window.view.settings)).max(axis=2) <= 3
+    assert bg[inside].mean() > 0.99
+    # the tool's particles instead (boundary particles: only a layer along its outline)
+    window.view.update_settings(rigid_surfaces=False, show_fixed=True)
+    parts = image_array(window.view.grab_image())
+    drawn = np.abs(parts.astype(int) - background_rgb(window.view.settings)).max(axis=2) > 3
+    assert 0.01 < drawn[inside].mean() < 0.5
