@@ -103,6 +103,9 @@ MODEL_TABLES = {
         "D3": ModelField("damageD3", "", "D3 (triaxiality exponent, usually negative)"),
         "D4": ModelField("damageD4", "", "D4 (strain rate)"),
         "D5": ModelField("damageD5", "", "D5 (temperature)"),
+        "cutoff": ModelField("damageCutoff", "", "triaxiality cut-off: no damage accumulates "
+                             "where eta = sigma_m / sigma_eq <= cutoff (Bao & Wierzbicki 2005: "
+                             "-1/3, the default; -1e9: none)", maximum=1.0),
     },
     "thermalTable": {
         "specificHeat": ModelField("specificHeat", "J/(kg K)", "specific heat cp (0: no plastic "
@@ -147,7 +150,8 @@ class Material:
     Metal plasticity (``MODEL_TABLES``; defaults: elastic, linear EOS, no damage, no heating):
     plasticityModel (one of PLASTICITY_MODELS), yieldStress [Pa], hardeningModulus [Pa];
     Johnson-Cook jcA, jcB [Pa], jcN, jcC, jcM [-], jcEpsDot0 [1/s], jcTroom, jcTmelt [K]
-    (jcTmelt 0: no thermal softening); damage damageD1..damageD5 [-] (D1 = D2 = 0: none);
+    (jcTmelt 0: no thermal softening); damage damageD1..damageD5 [-] (D1 = D2 = 0: none), damageCutoff [-] (triaxiality below
+    which no damage accumulates);
     specificHeat [J/(kg K)] (0: no heating), taylorQuinney [-], conductivity [W/(m K)],
     initialTemperature [K]; eosModel (one of EOS_MODELS), eosC0 [m/s] (0: sqrt(K/rho0)),
     eosS, eosGamma0 [-].
@@ -180,6 +184,7 @@ class Material:
     damageD3: float = 0.0
     damageD4: float = 0.0
     damageD5: float = 0.0
+    damageCutoff: float = -1.0 / 3.0
     specificHeat: float = 0.0
     taylorQuinney: float = 0.9
     conductivity: float = 0.0

@@ -499,6 +499,37 @@ def _continue_identical(sim, tmp_path, steps=60):
     return a
 
 
+def test_no_damage_below_the_triaxiality_cut_off():
+    """Bao & Wierzbicki's cut-off: shear under growing pressure (eta = -p / sigma_eq far below
+    -1/3) piles up plastic strain beyond D1 = eps_f but no damage with the default cut-off;
+    with the cut-off moved out of the way (-1e9) the same history fails the particles, at the
+    strain the constant eps_f gives."""
+    ef = 0.004
+    failed_at = {}
+    for cutoff in (None, -1e9):
+        dmg = {"material": "M", "D1": ef, "D2": 0.0}
+        if cutoff is not None:
+            dmg["cutoff"] = cutoff
+        sim = block(2, n=(4, 4), plasticityTable=[{"material": "M",
+                                                   "model": "perfectly-plastic",
+                                                   "yieldStress": 3e4}],
+                    johnsonCookDamageTable=[dmg])
+        ex = sim.state.extra
+        rate, dt = 10.0, 1e-6
+        Lv = np.array([[-0.5 * rate, rate], [0.0, -0.5 * rate]])    # shear, compression
+        for _ in range(3000):
+            homogeneous_strain(sim, Lv, dt, 1)
+            if ex["failed"].any():
+                break
+        assert np.all(-ex["pressure"] / ex["von_mises"] < -1.0 / 3.0) or ex["failed"].all()
+        failed_at[cutoff] = (bool(ex["failed"].all()), float(ex["plastic_strain"][0]),
+                             float(ex["damage"].max()))
+    ok, eps, d = failed_at[None]
+    assert not ok and d == 0.0 and eps > 1.5 * ef
+    ok, eps, d = failed_at[-1e9]
+    assert ok and d >= 1.0 and eps == pytest.approx(ef, rel=0.05)
+
+
 def test_save_load_continue_is_bit_identical(tmp_path):
     """Two steel blocks (Johnson-Cook plasticity and damage, plastic heating, XSPH) colliding
     at 2 x 150 m/s (the solver's Verlet list, shared with the contact): plastic strain and

@@ -55,6 +55,12 @@ Johnson-Cook damage (``failure_strain``; Johnson & Cook 1985, Eng. Fract. Mech. 
     eps_f = (D1 + D2 exp(D3 eta)) (1 + D4 ln eps_dot*) (1 + D5 T*),   eta = sigma_m / sigma_eq
 
 with damage D = sum Delta eps_p / eps_f, failure at D >= 1. D1 = D2 = 0 means no damage (inf).
+Damage accumulates only where eta > damageCutoff (``damage_accumulates``): Bao & Wierzbicki
+(2005, Eng. Fract. Mech. 72, 1049-1069, "On the cut-off value of negative triaxiality for
+fracture") found no ductile fracture below eta = -1/3 in upsetting tests, where the exponential
+of the Johnson-Cook fit still gives a finite eps_f; -1/3 is the default. Without it the
+rake-face layer of a cut (eta -0.6 to -1.1 under the tool's pressure, eps_p above 10) fails and
+carries no shear, and the thrust falls over the cut (README, orthogonal cutting).
 
 Plastic heating (``plastic_heating``; Taylor & Quinney 1934): dT = chi sigma_y d eps_p / (rho cp).
 """
@@ -91,7 +97,8 @@ T_INIT = 17      # initial temperature [K]
 E_C0 = 18        # Mie-Grueneisen bulk sound speed c0 [m/s]
 E_S = 19         # Hugoniot slope s [-]
 E_GAMMA = 20     # Grueneisen gamma0 [-]
-NPRM = 21
+D_CUT = 21       # triaxiality cut-off of the damage [-]
+NPRM = 22
 
 # ---- model codes -----------------------------------------------------------------------------
 FLOW_ELASTIC = 0
@@ -338,6 +345,13 @@ def hugoniot_energy(prm, rho0, mu):
 # ----------------------------------------------------------------------------------------------
 
 @njit(cache=True)
+def damage_accumulates(prm, triaxiality):
+    """True where Johnson-Cook damage grows at stress triaxiality eta = sigma_m / sigma_eq [-]:
+    eta above the material's cut-off (Bao & Wierzbicki 2005; module docstring)."""
+    return triaxiality > prm[D_CUT]
+
+
+@njit(cache=True)
 def failure_strain(prm, triaxiality, eps_dot_p, T):
     """Johnson-Cook failure strain (Johnson & Cook 1985) [-] at stress triaxiality
     eta = sigma_m / sigma_eq [-], plastic strain rate eps_dot_p [1/s], temperature T [K]:
@@ -437,6 +451,7 @@ def parameter_row(m) -> tuple[int, int, np.ndarray]:
     row[D_3] = g("damageD3")
     row[D_4] = g("damageD4")
     row[D_5] = g("damageD5")
+    row[D_CUT] = g("damageCutoff", -1.0 / 3.0)
     row[T_CP] = g("specificHeat")
     row[T_CHI] = g("taylorQuinney", 0.9)
     row[T_COND] = g("conductivity")

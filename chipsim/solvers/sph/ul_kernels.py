@@ -145,7 +145,8 @@ def _material_update(lt, dt, heat, dTc, ri, Ti, ot, p0, e0, ep0, ed0, dmg0, fo, 
     - temperature ``T' = T + dTc + chi sigma_y d / (rho cp)`` (conduction increment of pass 1,
       ``plasticity.plastic_heating``);
     - Johnson-Cook damage ``D += d / eps_f(eta, eps_dot, T)`` with the triaxiality
-      ``eta = -p / sigma_eq``; at ``D >= 1`` the particle fails: from then on ``s = 0`` and
+      ``eta = -p / sigma_eq`` where eta is above the material's cut-off (-1/3 by default,
+      ``plasticity.damage_accumulates``); at ``D >= 1`` the particle fails: from then on ``s = 0`` and
       ``p = max(p, 0)`` (no tension, no shear).
 
     ``dt = 0`` (the force evaluation at the start of a run) changes nothing but recomputes the
@@ -252,8 +253,9 @@ def _material_update(lt, dt, heat, dTc, ri, Ti, ot, p0, e0, ep0, ed0, dmg0, fo, 
     fails = broken
     if dep > 0.0:
         dT += PL.plastic_heating(row, q, dep, rn)
-        if row[PL.D_1] != 0.0 or row[PL.D_2] != 0.0:
-            ef = PL.failure_strain(row, -pr / q if q > 0.0 else 0.0, ed, Ti)
+        eta = -pr / q if q > 0.0 else 0.0
+        if (row[PL.D_1] != 0.0 or row[PL.D_2] != 0.0) and PL.damage_accumulates(row, eta):
+            ef = PL.failure_strain(row, eta, ed, Ti)
             dmg += dep / ef
             if dmg >= 1.0:
                 fails = True
