@@ -230,8 +230,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("gui", help="the desktop application (Qt window, OpenGL view)")
-    p.add_argument("project", nargs="?", help="project file (JSON) or state file (HDF5, "
-                   "e.g. out/run/state_00030000.h5) to open")
+    p.add_argument("project", nargs="?", help="project file (JSON), state file (HDF5, "
+                   "e.g. out/run/state_00030000.h5) or output folder to replay (its state "
+                   "files and frames on a time slider) to open")
     p.add_argument("--steps", type=int, help="scripted: run N steps, then save --screenshot "
                    "and exit")
     p.add_argument("--screenshot", metavar="FILE", help="scripted: save a PNG and exit")
