@@ -195,3 +195,53 @@ def steady_window(times, cut_lengths) -> tuple[float, float]:
     start = np.flatnonzero(cl >= WINDOW_FROM * cl[-1])
     t0 = float(times[start[0]]) if start.size else float(times[0])
     return (t0, float(times[-1]))
+
+
+#: contact points closer to the edge than this many particle radii belong to the edge
+EDGE_RADII = 1.0
+
+
+def tool_contact_split(setup: CuttingSetup, pf, pc, t: float, clearance_deg: float,
+                       radius: float) -> dict:
+    """The force on the tool split into rake face, edge and flank, from the rigid-surface
+    contacts of one step (``contact.RigidSurfaces``: ``pf`` (npair, 3) the force on each
+    touching particle [N; N/m in 2D], ``pc`` (npair, 3) its contact point on the surface [m]).
+
+    A contact belongs to the rake face where its point lies more than ``EDGE_RADII`` particle
+    radii ``radius`` [m] up the face from the edge (rake coordinate ``u``), to the flank where
+    it lies that far along the flank, which leaves the edge at the clearance angle ``alpha``
+    above the cutting direction's opposite, ``f = (-s cos alpha, sin alpha)``; the rest is the
+    edge. Per zone: ``Fc``, ``Ft`` [N/mm] (``CuttingSetup.per_width``), for the faces the
+    normal force ``N`` (pressing the face) and the friction ``T`` along the face away from the
+    edge [N/mm], and the number of contacts. ``rake_friction = T / N`` of the rake face is the
+    mean friction the chip puts on it (Oxley's tan lambda). The zones' forces sum to the total.
+    """
+    pf = np.asarray(pf, np.float64)[:, :2]
+    pc = np.asarray(pc, np.float64)[:, :2]
+    live = np.abs(pf).sum(axis=1) > 0.0
+    f_tool = -pf[live]
+    rel = pc[live] - setup.edge(t)
+    r_hat, n_rake = setup.rake_frame()
+    a = math.radians(clearance_deg)
+    s = setup.sign
+    f_hat = np.array([-s * math.cos(a), math.sin(a)])
+    n_flank = np.array([-s * math.sin(a), -math.cos(a)])     # out of the tool, downwards
+    margin = EDGE_RADII * radius
+    on_rake = rel @ r_hat > margin
+    on_flank = ~on_rake & (rel @ f_hat > margin)
+    zones = {"rake": on_rake, "flank": on_flank, "edge": ~on_rake & ~on_flank}
+    out = {}
+    for name, mask in zones.items():
+        F = f_tool[mask].sum(axis=0) if mask.any() else np.zeros(2)
+        fc, ft = setup.per_width(F)
+        z = dict(Fc=fc, Ft=ft, contacts=int(mask.sum()))
+        if name != "edge":
+            n_out = n_rake if name == "rake" else n_flank
+            t_hat = r_hat if name == "rake" else f_hat
+            scale = 1e-3 / setup.width
+            z["N"] = float(-(F @ n_out) * scale)
+            z["T"] = float((F @ t_hat) * scale)
+        out[name] = z
+    N = out["rake"]["N"]
+    out["rake_friction"] = out["rake"]["T"] / N if N > 0.0 else math.nan
+    return out
