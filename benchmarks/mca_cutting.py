@@ -31,7 +31,8 @@ the entry face):
   exist now and did not at the start (re-linking after rearrangement).
 * ``Fc``, ``Ft`` [N/mm]: mean force of the workpiece on the tool along +x (against the feed) and
   +y over the second half of the cut, per mm of slice (1.5 mm), from every pair force, the dry
-  friction and the collision impulses on tool automata (a subclass of the solver adds them up).
+  friction and the collision impulses on tool automata (``Simulation.tool_force``, integrated
+  over each step by ``ToolImpulse``).
 * ``steps``, ``wall_s``, and ``us_per_step``.
 
 Writes ``mca_cutting.csv`` (one row per variant) and ``mca_cutting_<variant>.csv`` (history:
@@ -59,8 +60,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from chipsim import Simulation  # noqa: E402
-from chipsim.solvers.mca import solver as mca_solver  # noqa: E402
-from chipsim.solvers.mca.solver import MCASolver  # noqa: E402
+from chipsim.recorders import Recorder  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED = ROOT / "projects" / "cutting" / "seed_mca_cutting.json"
@@ -105,45 +105,23 @@ VARIANTS = {
 }
 
 
-class ProbedMCA(MCASolver):
-    """The MCA solver with the force on a set of automata (``probe``, a bool mask) summed up
-    every step: pair forces (before the dry friction pass overwrites them), dry friction and the
-    collision impulses (``-sum m dv`` of the free automata: collisions act only between bodies,
-    here the tool and the workpiece). ``impulse`` [N s] accumulates ``F dt``."""
+class ToolImpulse(Recorder):
+    """``impulse`` [N s]: the time integral of the force on the tool (``Simulation.tool_force``:
+    the reaction of every pair force, the dry friction and the collision impulses on its
+    automata, ``chipsim.solvers.mca.reactions``), by the leapfrog trapezoid
+    ``dt (F_n + F_n+1) / 2`` of each step (tests/physics/test_mca_body_forces.py)."""
 
-    probe = None
+    def __init__(self):
+        self.impulse = np.zeros(3)
 
-    def _tool_pairs(self):
-        t = self._table
-        if getattr(self, "_probe_table", None) is not t:
-            self._probe_table = t
-            self._pi = np.flatnonzero(self.probe[self.prow])
-            self._pj = np.flatnonzero(self.probe[t.j])
-        return self._pi, self._pj
+    def start(self, sim):
+        self.f, self.t = sim.tool_force(), sim.time
 
-    def _sum(self):
-        pi, pj = self._tool_pairs()
-        return self.fpair[pi, 0:3].sum(axis=0) + self.fpair[pj, 3:6].sum(axis=0)
-
-    def _collide(self, state):
-        v0 = state.v.copy()
-        super()._collide(state)
-        dv = (state.v - v0)[self.free_idx]
-        self.impulse[:state.dim] -= (state.m[self.free_idx, None] * dv).sum(axis=0)
-
-    def _pairs(self, state, dt):
-        changes = super()._pairs(state, dt)
-        self._pair_force = self._sum()
-        return changes
-
-    def step(self, state):
-        super().step(state)
-        # the pair forces of the (last) pair pass, over the step
-        self.impulse += self._pair_force * state.dt
-
-    def _friction(self, state):
-        super()._friction(state)
-        self.impulse += self._sum() * state.dt
+    def after_step(self, sim):
+        f = sim.tool_force()
+        self.impulse += 0.5 * (sim.time - self.t) * (self.f + f)
+        self.f, self.t = f, sim.time
+        return None
 
 
 def project(overrides: dict) -> dict:
@@ -233,16 +211,11 @@ def picture(sim, wp_mask, x0, path, title):
 def run_variant(name, overrides, cut_mm, out_dir, png):
     d = project(overrides)
     sim = Simulation.from_dict(d)
-    sim.solver.__class__ = ProbedMCA
+    probe = ToolImpulse()
     s = sim.state
     wp = next(b for b in sim.bodies if b.role == "workpiece")
-    tool = next(b for b in sim.bodies if b.role == "tool")
     wp_mask = np.zeros(s.n, bool)
     wp_mask[wp.start:wp.start + wp.count] = True
-    probe = np.zeros(s.n, bool)
-    probe[tool.start:tool.start + tool.count] = True
-    sim.solver.probe = probe
-    sim.solver.impulse = np.zeros(3)
     x0 = s.x.copy()
     keys0 = links_of(sim, wp_mask)
     edge0 = float(d["cuttingEdgeCenter"][0])
@@ -256,14 +229,14 @@ def run_variant(name, overrides, cut_mm, out_dir, png):
     steps0 = sim.steps
     status = "ok"
     for k in range(1, n_rec + 1):
-        imp0, t0 = sim.solver.impulse.copy(), sim.time
+        imp0, t0 = probe.impulse.copy(), sim.time
         try:
-            sim.run(until=t_end * k / n_rec)
+            sim.run(until=t_end * k / n_rec, recorders=[probe])
         except Exception as exc:              # a blow-up is a result too
             status = f"stopped: {type(exc).__name__}"
             break
         dtk = sim.time - t0
-        fx, fy, _ = (sim.solver.impulse - imp0) / dtk / (1e3 * THICK)
+        fx, fy, _ = (probe.impulse - imp0) / dtk / (1e3 * THICK)
         keys = links_of(sim, wp_mask)
         history.append((sim.time, 1e3 * abs(feed) * sim.time, fx, fy,
                         int((~np.isin(keys0, keys)).sum())))

@@ -332,7 +332,8 @@ def collision_setup(vi, vj, mi=1.0, mj=1.0, fixed_j=False, contact=0, r=0.9e-3, 
     P[F.KN] = k
     count = collide(x, v, m, fixed, np.zeros(2, np.int32), np.array([0, 1], np.int32),
                     np.array([0]), np.array([1]),
-                    np.array([contact], np.int8), np.array([linked], np.int8), P, True, always)
+                    np.array([contact], np.int8), np.array([linked], np.int8), P, True, always,
+                    np.zeros((2, 3)))
     return v, count
 
 

@@ -183,23 +183,23 @@ def test_execute_run_sets_numba_threads(tmp_path):
     assert not (folder / runner.RUNNING).exists()
 
 
-def test_mca_cutting_run_says_the_tool_force_is_not_reported(tmp_path):
-    """The MCA solver does not sum the reaction on its particle tool yet: the run says so and
-    reports None, not the zero that summing m a over fixed particles gave."""
+def test_mca_cutting_run_reports_the_force_on_its_particle_tool(tmp_path):
+    """The MCA solver sums the reaction of the pair forces on its particle tool
+    (``MCASolver.body_forces``): the run reports it, as for the other tools."""
     folder = tmp_path / "cut"
     folder.mkdir()
     (folder / "project.json").write_text(json.dumps({
         "sceneType": "MCA_CUTTING", "dimension": 2, "timeStepMode": "auto",
         "maxSimulationTime": 2e-6, "workpieceDimensions": [0.006, 0.003, 0.003],
-        "toolDimensions": [0.002, 0.003, 0.003], "cuttingEdgeCenter": [0.0005, 0.0025, 0.0],
+        "toolDimensions": [0.002, 0.003, 0.003], "cuttingEdgeCenter": [0.0, 0.0025, 0.0],
         "fixedLayerHeight": 0.0005, "fixedColumnWidth": 0.0005,
         "sampleDistanceTable": [{"material": "Steel", "value": 0.00025},
                                 {"material": "Tool", "value": 0.00025}]}))
     res = runner.run_one(folder, log=quiet)
     assert res["status"] in ("ok", "unstable")
     assert res["particles"] == 360 and res["particles_fixed"] == 140
-    assert res["tool_force_source"] == "not reported by this solver"
-    assert res["tool_force_final"] is None and res["tool_force_mean"] is None
+    assert res["tool_force_source"] == "Simulation.body_forces"
+    assert res["tool_force_peak"] > 0.0 and len(res["tool_force_mean"]) == 3
     with open(folder / "series.csv") as f:
         header = f.readline().strip().split(",")
     assert header[-3:] == ["force_tool_x", "force_tool_y", "force_tool_z"]

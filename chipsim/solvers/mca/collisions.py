@@ -65,12 +65,15 @@ def _potential(r, P, a, b, calibrated):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def collide(x, v, m, fixed, material, body, prow, j, contact, linked, P, calibrated, always):
+def collide(x, v, m, fixed, material, body, prow, j, contact, linked, P, calibrated, always,
+            impulse):
     """Apply the collision correction to every approaching pair with ``r < r0``: with ``always``
     to every such pair with ``e = 1`` (the seed), else only to pairs of different bodies
     (``body: (n,) int32``) that were not in contact at the last force evaluation
     (``contact[p] == 0``), with the energy-consistent restitution of the module docstring.
-    Returns how many pairs collided."""
+    The reaction on a fixed partner, ``-m_i dv_i`` of its free automaton [N s] (momentum is
+    conserved), is added to ``impulse[k]`` (``(n, 3)``; the force on fixed bodies,
+    :mod:`.reactions`). Returns how many pairs collided."""
     d = x.shape[1]
     count = 0
     for p in range(j.shape[0]):
@@ -116,5 +119,9 @@ def collide(x, v, m, fixed, material, body, prow, j, contact, linked, P, calibra
             dk = x[i, k] - x[jj, k]
             v[i, k] += wi * c * dk
             v[jj, k] -= wj * c * dk
+            if fixed[i]:                       # reaction of jj's change m_jj (-c d)
+                impulse[i, k] += m[jj] * c * dk
+            elif fixed[jj]:                    # reaction of i's change m_i c d
+                impulse[jj, k] -= m[i] * c * dk
         count += 1
     return count

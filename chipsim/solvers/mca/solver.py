@@ -9,11 +9,13 @@ for positions *and* rotations, seed 6.6 "Leapfrog"):
     pre_step     pair list rebuilt only when some automaton moved > skin / 2        (rarely)
     step         [collisions, eqs. 3.68-3.70]                                      (1 serial)
                  links + deformation angles + pair forces and torques (3.48-3.67)   (1 kernel)
+                 reaction on the fixed bodies' automata (:mod:`.reactions`)          (1 kernel)
                  sums per automaton, gravity (3.65, 3.66)                           (1 kernel)
-                 [dry friction, eq. 3.64, when any mu > 0]                          (1 kernel)
+                 [dry friction, eq. 3.64, when any mu > 0; its reaction]            (2 kernels)
+                 the reactions summed per fixed body                                (1 serial)
     kick(dt/2)
 
-so a step is five or six compiled calls and no allocation. Fixed automata (floors, obstacles,
+so a step is seven to nine compiled calls and no allocation. Fixed automata (floors, obstacles,
 clamps, the tool) are never integrated and pairs of two fixed automata are never listed.
 
 State kept in ``State`` (and therefore in state files, so save -> load -> continue is
@@ -21,7 +23,9 @@ bit-identical): ``pairs["mca"]`` (link state, deformation angles: :mod:`.links`)
 ``extra["omega"]`` (n, 3) angular velocity [rad/s], ``extra["theta"]`` (n, 3) accumulated
 rotation angle [rad] (the integral of omega; only z in 2D), ``extra["torque"]`` (n, 3) [N m],
 ``extra["inertia"]`` (n,) moment of inertia [kg m^2] (sphere ``2/5 m r^2``; disc ``1/2 m r^2``
-in 2D), ``extra["mca_xref"]`` positions at the last pair-list build.
+in 2D), ``extra["mca_xref"]`` positions at the last pair-list build; ``rigid["mca_bodies"]``
+(nb,) the fully fixed bodies and ``rigid["mca_body_force"]`` (nb, 3) [N] the force on each in the
+last force evaluation (``body_forces``, :mod:`.reactions`), so a resumed run reports it at once.
 
 Time step (``stable_dt``): ``dt = C * 2 / (omega_max + c_max)`` with ``C`` the courantNumber,
 ``omega_max`` an upper bound on the highest angular frequency of the linked pairs' springs
@@ -45,7 +49,7 @@ from numba import njit, prange
 
 from chipsim.errors import ProjectError
 from chipsim.solvers.base import Solver
-from chipsim.solvers.mca import calibration, fracture, links
+from chipsim.solvers.mca import calibration, fracture, links, reactions
 from chipsim.solvers.mca.collisions import collide
 from chipsim.solvers.mca.forces import (ALPHA, EPSC, ETA, KN, KS, MU, NPAR, R0, RMAX, RMIN,
                                         SIGMA, YIELD, accumulate, accumulate_serial, complete,
@@ -119,9 +123,14 @@ def _drift_serial(x, v, theta, omega, movers, free, xref, dt):
 PARALLEL_MIN_PAIRS = 20_000
 
 _SERIAL = {"kick": _kick_serial, "drift": _drift_serial, "pairs": pair_forces_serial,
-           "sum": accumulate_serial, "friction": dry_friction_serial}
+           "sum": accumulate_serial, "friction": dry_friction_serial,
+           "react": reactions.reactions_serial}
 _PARALLEL = {"kick": _kick, "drift": _drift, "pairs": pair_forces, "sum": accumulate,
-             "friction": dry_friction}
+             "friction": dry_friction, "react": reactions.reactions}
+
+#: names in ``state.rigid``: the fixed bodies and the force on each (``body_forces``)
+BODIES_KEY = "mca_bodies"
+FORCE_KEY = "mca_body_force"
 
 
 class MCASolver(Solver):
@@ -170,6 +179,7 @@ class MCASolver(Solver):
             ex["inertia"] = factor * state.m * state.radius ** 2
         self._table = None
         self._fixed_ref = None
+        self._init_body_forces(state, resume)
         self._sync(state)
         have = links.TABLE in state.pairs and links.XREF in ex and \
             ex[links.XREF].shape == state.x.shape
@@ -241,6 +251,39 @@ class MCASolver(Solver):
                          f"nu_xy = {c.nu_xy:.3g})" + (f"; {c.note}" if c.note else ""))
         return "; ".join(parts)
 
+    # --- the force on fixed bodies -------------------------------------------------------------
+
+    def _init_body_forces(self, state, resume: bool) -> None:
+        """``rigid["mca_bodies"]``, ``rigid["mca_body_force"]`` (module docstring): the saved
+        forces of a resumed run, NaN for a state file without them (not a made-up zero)."""
+        bodies = reactions.fixed_bodies(state.body, state.fixed)
+        force = np.full((bodies.size, 3), math.nan)
+        saved = state.rigid.get(FORCE_KEY)
+        if resume and saved is not None and np.shape(saved) == force.shape and \
+                np.array_equal(state.rigid.get(BODIES_KEY), bodies):
+            force[:] = saved
+        self.body_ids = bodies
+        self.body_force = force
+        if bodies.size:
+            state.rigid[BODIES_KEY] = bodies
+            state.rigid[FORCE_KEY] = force
+        self.impulse = np.zeros((state.n, 3))
+
+    def body_forces(self, state) -> dict[int, np.ndarray]:
+        """Force [N] (3,) on every fully fixed body (tool, floor, obstacles) by state body index,
+        from the last force evaluation: the reaction of the collisions, pair forces and dry
+        friction on its automata (:mod:`.reactions`); zero for a body no free automaton is near.
+        2D: per metre of depth (z = 0)."""
+        return {int(b): self.body_force[k].copy() for k, b in enumerate(self.body_ids)}
+
+    def _react(self, state, add: bool) -> None:
+        """The pair forces in ``fpair`` on the fixed bodies' automata (``add``: the dry
+        friction pass; else the pair pass with the collision impulses over ``dt``)."""
+        t = self._table
+        inv_dt = 1.0 / state.dt if state.dt > 0.0 else 0.0
+        self._k["react"](self.fpair, t.start, self.tstart, self.tpair, self.react_idx,
+                         self.impulse, inv_dt, self.react_out, add)
+
     # --- pair list ----------------------------------------------------------------------------
 
     def _sync(self, state) -> None:
@@ -273,6 +316,9 @@ class MCASolver(Solver):
         self._table = table
         self._choose_kernels()
         self.tstart, self.tpair, self.prow = links.transpose(table, state.n)
+        self.react_idx, self.react_slot = reactions.reacting(table.start, self.tstart,
+                                                             state.body, self.body_ids)
+        self.react_out = np.zeros((self.react_idx.size, 3))
         self.fpair = np.zeros((table.nnz, 12))
         self.pgeo = np.zeros((table.nnz if self.friction else 0, 8))
 
@@ -323,12 +369,15 @@ class MCASolver(Solver):
         changes = self._pairs(state, state.dt)
         if self.strain and not self._formed:
             changes += self._first_links(state)
+        self._react(state, False)
         t = self._table
         self._k["sum"](self.fpair, t.start, self.tstart, self.tpair, self.free_idx, state.m,
                        state.material, self.g, state.a, state.extra["torque"], self.ftot,
                        self.friction)
         if self.friction:
             self._friction(state)
+            self._react(state, True)
+        reactions.body_sums(self.react_out, self.react_slot, self.body_force)
         if changes:
             self._dt_dirty = True
 
@@ -338,7 +387,7 @@ class MCASolver(Solver):
         f = t.fields
         self.n_collisions += collide(state.x, state.v, state.m, state.fixed, state.material,
                                      state.body, self.prow, t.j, f["contact"], f["linked"],
-                                     self.P, self.calibrated, self.collide_always)
+                                     self.P, self.calibrated, self.collide_always, self.impulse)
 
     def _pairs(self, state, dt: float) -> int:
         """Link states, deformation angles (advanced over ``dt``) and pair forces into
