@@ -11,6 +11,11 @@ The window only knows the Simulation API through its worker thread and Snapshots
 snapshots come back by signal. Errors (a broken project file, a blown-up run) are shown in a
 dialog with the reader's message; the window stays usable.
 
+Replay (File > Open output folder, ``chipsim gui OUTDIR``): the state files and frames of a
+run's folder on a time slider under the view (``chipsim.gui.replay``), played forwards or
+backwards; a step with a state file is drawn as particles with every view option, a step with
+only a frame shows the picture; "Resume here" loads the state shown and runs on from it.
+
 ``run_gui`` is the entry point of ``chipsim gui``; with ``steps``/``screenshot`` it runs N steps,
 saves a screenshot and exits (scriptable, used by the tests and the README pictures).
 """
@@ -37,11 +42,14 @@ from PySide6.QtWidgets import (
     QLabel,
     QMainWindow,
     QMessageBox,
+    QProgressBar,
     QPushButton,
     QScrollArea,
     QSlider,
     QSpinBox,
     QSplitter,
+    QStackedWidget,
+    QToolButton,
     QVBoxLayout,
     QWidget,
 )
@@ -57,6 +65,8 @@ PAINT_REST = 1.0
 #: take the next snapshot after this long even if nothing was drawn (hidden view) [ms]
 FALLBACK_RELEASE_MS = 1000
 AXES = ("x", "y", "z")
+#: replay: one step of the timeline every this many ms while playing
+REPLAY_INTERVAL_MS = 120
 
 
 class MainWindow(QMainWindow):
@@ -73,12 +83,18 @@ class MainWindow(QMainWindow):
     _cmd_run_steps = Signal(int)
     _cmd_save = Signal(str)
     _cmd_frame_every = Signal(int)
+    _cmd_replay_open = Signal(str)
+    _cmd_replay_show = Signal(int)
 
     project_loaded = Signal(object)
     snapshot_shown = Signal(object)
     error_shown = Signal(str, str)
     state_saved = Signal(str)
     steps_finished = Signal(int)
+    #: (info) after an output folder was opened for replay; (position) after a replay step
+    #: was shown (its state in the view, or its frame)
+    replay_opened = Signal(object)
+    replay_shown = Signal(int)
 
     def __init__(self, renderer: str = "auto", settings: QSettings | None = None,
                  batch_seconds: float = 0.05, interactive_errors: bool = True):
@@ -100,15 +116,32 @@ class MainWindow(QMainWindow):
         self.view = GLView(renderer)
         self.plotter = Plotter()
         self.plotter.hide()
+        # the view, or a replayed frame (a picture of a step without a state file)
+        self.frame_label = QLabel()
+        self.frame_label.setAlignment(Qt.AlignmentFlag.AlignCenter)
+        self.frame_label.setStyleSheet("background: #1c1f24; color: #ccc")
+        self.frame_label.setMinimumSize(320, 240)
+        self.view_stack = QStackedWidget()
+        self.view_stack.addWidget(self.view)
+        self.view_stack.addWidget(self.frame_label)
         split = QSplitter(Qt.Orientation.Vertical)
         split.addWidget(self.plotter)
-        split.addWidget(self.view)
+        split.addWidget(self.view_stack)
         split.setStretchFactor(0, 1)
         split.setStretchFactor(1, 3)
         self.setCentralWidget(split)
 
+        self.replay_index = None
+        self.replay_position = -1
+        self._replay_wanted = None
+        self._replay_pending = False
+        self._replay_direction = 0
+        self._replay_timer = QTimer(self)
+        self._replay_timer.setInterval(REPLAY_INTERVAL_MS)
+        self._replay_timer.timeout.connect(self._replay_tick)
         self._build_actions()
         self._build_controls()
+        self._build_replay_bar()
         self._build_status()
 
         self.worker_thread = WorkerThread(batch_seconds)
@@ -121,6 +154,10 @@ class MainWindow(QMainWindow):
         self._cmd_run_steps.connect(w.run_steps)
         self._cmd_save.connect(w.save_state)
         self._cmd_frame_every.connect(w.set_frame_every)
+        self._cmd_replay_open.connect(w.open_replay)
+        self._cmd_replay_show.connect(w.replay_show)
+        w.replay_opened.connect(self._on_replay_opened)
+        w.replay_frame.connect(self._on_replay_frame)
         w.loaded.connect(self._on_loaded)
         w.snapshot_ready.connect(self._on_snapshot)
         w.failed.connect(self.show_error)
@@ -151,6 +188,8 @@ class MainWindow(QMainWindow):
 
     def _build_actions(self) -> None:
         self.act_open = self._action("&Open project...", self.open_project_dialog, "Ctrl+O")
+        self.act_replay = self._action("Open output &folder (replay)...",
+                                       self.open_replay_dialog, "Ctrl+Shift+O")
         self.act_reset = self._action("&Reset (reload project)", self.reset, "Ctrl+R")
         self.act_save = self._action("&Save state...", self.save_state_dialog, "Ctrl+S")
         self.act_load = self._action("&Load state...", self.load_state_dialog, "Ctrl+L")
@@ -161,6 +200,7 @@ class MainWindow(QMainWindow):
         self.act_step = self._action("Step", self.step_once, "F6")
         menu = self.menuBar().addMenu("&File")
         menu.addAction(self.act_open)
+        menu.addAction(self.act_replay)
         self.recent_menu = menu.addMenu("Open &recent")
         menu.addAction(self.act_reset)
         menu.addSeparator()
@@ -228,6 +268,12 @@ class MainWindow(QMainWindow):
                              "or more; they are drawn again in a clipping slab")
         self.cull.toggled.connect(lambda on: self.view.update_settings(cull_hidden=on))
         form.addRow("", self.cull)
+        self.surfaces_box = QCheckBox("rigid surfaces and symmetry planes")
+        self.surfaces_box.setChecked(True)
+        self.surfaces_box.setToolTip("draw the tool, anvil and floor modelled as implicit "
+                                     "surfaces as shaded geometry (off: their particles)")
+        self.surfaces_box.toggled.connect(lambda on: self.view.update_settings(rigid_surfaces=on))
+        form.addRow("", self.surfaces_box)
         self.rings = QCheckBox("smoothing-length spheres")
         self.rings.toggled.connect(lambda on: self.view.update_settings(smoothing_spheres=on))
         form.addRow("", self.rings)
@@ -321,6 +367,43 @@ class MainWindow(QMainWindow):
         dock.setWidget(outer)
         self.addDockWidget(Qt.DockWidgetArea.LeftDockWidgetArea, dock)
 
+    def _build_replay_bar(self) -> None:
+        """Replay controls under the view: first, play backwards, step back, pause, step on,
+        play forwards, last, the time slider, the time of the step shown, and Resume."""
+        bar = self.replay_bar = self.addToolBar("replay")
+        bar.setObjectName("replay-toolbar")
+        bar.setMovable(False)
+        self.addToolBar(Qt.ToolBarArea.BottomToolBarArea, bar)
+
+        def button(text, tip, slot):
+            b = QToolButton()
+            b.setText(text)
+            b.setToolTip(tip)
+            b.clicked.connect(slot)
+            bar.addWidget(b)
+            return b
+
+        self.replay_first = button("|<", "first step", lambda: self.replay_seek(0))
+        self.replay_back = button("<<", "play backwards", lambda: self.replay_play(-1))
+        self.replay_prev = button("<", "one step back", lambda: self.replay_step(-1))
+        self.replay_pause = button("||", "pause", self.replay_stop)
+        self.replay_next = button(">", "one step on", lambda: self.replay_step(1))
+        self.replay_fwd = button(">>", "play forwards", lambda: self.replay_play(1))
+        self.replay_last = button(">|", "last step",
+                                  lambda: self.replay_seek(len(self.replay_index) - 1))
+        self.replay_slider = QSlider(Qt.Orientation.Horizontal)
+        self.replay_slider.setMinimumWidth(200)
+        self.replay_slider.setRange(0, 0)
+        self.replay_slider.setToolTip("time: the state files and frames of the folder")
+        self.replay_slider.valueChanged.connect(self.replay_seek)
+        bar.addWidget(self.replay_slider)
+        self.replay_label = QLabel("")
+        self.replay_label.setMinimumWidth(260)
+        bar.addWidget(self.replay_label)
+        self.replay_resume = button("Resume here", "load this state file and run on from it",
+                                    self.replay_resume_here)
+        bar.hide()
+
     def _build_status(self) -> None:
         bar = self.statusBar()
         self.time_label = QLabel("t = 0 s")
@@ -329,10 +412,24 @@ class MainWindow(QMainWindow):
         self.compute_label = QLabel("- ms/step")
         self.fps_label = QLabel("0 fps")
         self.renderer_label = QLabel("")
+        # progress towards maxSimulationTime and the time left at the recent speed
+        self.progress = QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.progress.setFormat("%p %")
+        self.progress.setMaximumWidth(140)
+        self.progress.setToolTip("simulated time / maxSimulationTime")
+        self.progress.hide()
+        self.eta_label = QLabel("")
+        self.probe_label = QLabel("")
+        self.probe_label.setToolTip("the particle under the mouse pointer")
+        bar.addPermanentWidget(self.probe_label)
+        bar.addPermanentWidget(self.progress)
+        bar.addPermanentWidget(self.eta_label)
         for lab in (self.time_label, self.step_label, self.count_label, self.compute_label,
                     self.fps_label, self.renderer_label):
             lab.setMinimumWidth(90)
             bar.addPermanentWidget(lab)
+        self._progress_marks: list[tuple[float, float]] = []
 
     # --- commands -----------------------------------------------------------------------------
 
@@ -342,6 +439,9 @@ class MainWindow(QMainWindow):
         once the file has loaded."""
         if not isinstance(source, dict) and is_state_file(source):
             self.load_state(source)
+            return
+        if not isinstance(source, dict) and Path(source).is_dir():
+            self.open_replay(source)
             return
         self.stop()
         self._close_frames()
@@ -358,6 +458,146 @@ class MainWindow(QMainWindow):
             "State files (*.h5);;All files (*)")
         if path:
             self.open_project(path)
+
+    # --- replay -------------------------------------------------------------------------------
+
+    def open_replay(self, folder) -> None:
+        """Replay an output folder (``chipsim run --out``, a sweep run's folder): its state
+        files and frames on a time slider; errors go to the dialog."""
+        self.stop()
+        self.replay_stop()
+        self._close_frames()
+        self.statusBar().showMessage(f"opening {folder} for replay")
+        self._cmd_replay_open.emit(str(folder))
+
+    def open_replay_dialog(self) -> None:
+        start = self._default_out("")
+        folder = QFileDialog.getExistingDirectory(self, "Replay an output folder", start)
+        if folder:
+            self.open_replay(folder)
+
+    def replay_seek(self, position: int) -> None:
+        """Show step ``position`` of the replay (read in the worker; a request made while one
+        is being read replaces the older one, so a dragged slider does not queue up files)."""
+        if self.replay_index is None or not len(self.replay_index):
+            return
+        position = max(0, min(int(position), len(self.replay_index) - 1))
+        self._replay_wanted = position
+        if not self._replay_pending:
+            self._replay_pending = True
+            self._cmd_replay_show.emit(position)
+
+    def replay_step(self, direction: int) -> None:
+        self.replay_stop()
+        base = self._replay_wanted if self._replay_wanted is not None else self.replay_position
+        self.replay_seek(base + direction)
+
+    def replay_play(self, direction: int) -> None:
+        """Play forwards (+1) or backwards (-1) until the end, or until paused."""
+        if self.replay_index is None:
+            return
+        self._replay_direction = 1 if direction > 0 else -1
+        end = len(self.replay_index) - 1 if direction > 0 else 0
+        if self.replay_position == end:                 # at the end: start over
+            self.replay_seek(len(self.replay_index) - 1 - end)
+        self._replay_timer.start()
+
+    def replay_stop(self) -> None:
+        self._replay_direction = 0
+        self._replay_timer.stop()
+
+    @property
+    def replaying(self) -> bool:
+        """The replay is playing (forwards or backwards)."""
+        return self._replay_timer.isActive()
+
+    def _replay_tick(self) -> None:
+        if self._replay_pending or self.replay_index is None:
+            return
+        nxt = self.replay_position + self._replay_direction
+        if not 0 <= nxt < len(self.replay_index):
+            self.replay_stop()
+            return
+        self.replay_seek(nxt)
+
+    def replay_resume_here(self) -> None:
+        """Load the state file of the step shown and run on from it (leaves the replay)."""
+        if self.replay_index is None or self.replay_position < 0:
+            return
+        entry = self.replay_index[self.replay_position]
+        if entry.state is not None:
+            self.load_state(entry.state)
+
+    def _leave_replay(self) -> None:
+        self.replay_stop()
+        self.replay_index = None
+        self.replay_position = -1
+        self._replay_wanted = None
+        self._replay_pending = False
+        self.replay_bar.hide()
+        self.view_stack.setCurrentWidget(self.view)
+
+    @Slot(object, object)
+    def _on_replay_opened(self, info, index) -> None:
+        self.info = None                         # nothing to run: Start and Step are off
+        self._update_enabled()
+        self.replay_index = index
+        self.replay_position = -1
+        self._replay_pending = False
+        self._replay_wanted = None
+        self._replay_first = True
+        self.replay_slider.blockSignals(True)
+        self.replay_slider.setRange(0, len(index) - 1)
+        self.replay_slider.setValue(0)
+        self.replay_slider.blockSignals(False)
+        self.replay_bar.show()
+        self.out_folder = Path(info["source"])
+        self._add_recent(info["source"])
+        self.setWindowTitle(f"ChipSim - replay {Path(info['source']).name} ("
+                            f"{info['states']} states, {info['frames']} frames)")
+        self.statusBar().showMessage(
+            f"replay of {info['source']}: {info['entries']} steps ({info['states']} state "
+            f"files, {info['frames']} frames)", 8000)
+        self.replay_opened.emit(info)
+        self.replay_seek(0)
+
+    @Slot(int, object, object)
+    def _on_replay_frame(self, position: int, entry, snapshot) -> None:
+        self._replay_pending = False
+        if self.replay_index is None:
+            return
+        self.replay_position = position
+        self.replay_slider.blockSignals(True)
+        self.replay_slider.setValue(position)
+        self.replay_slider.blockSignals(False)
+        self.replay_label.setText(f"{entry.describe()}   {position + 1}/{len(self.replay_index)}")
+        self.replay_resume.setEnabled(entry.state is not None)
+        if snapshot is not None:
+            self.view_stack.setCurrentWidget(self.view)
+            first = self.snapshot is None or self._replay_first
+            self._replay_first = False
+            self.snapshot = snapshot
+            self.view.set_snapshot(snapshot, refit=first)
+            if first:
+                self.view.preset = None
+                self._refresh_views()
+            if set(snapshot.attributes()) != set(self._attribute_items()):
+                self._set_attributes(snapshot)
+            self.count_label.setText(f"{snapshot.n:,} particles")
+        else:
+            from PySide6.QtGui import QPixmap
+            pix = QPixmap(str(entry.frame))
+            size = self.view_stack.size()
+            self.frame_label.setPixmap(pix.scaled(
+                size, Qt.AspectRatioMode.KeepAspectRatio,
+                Qt.TransformationMode.SmoothTransformation))
+            self.view_stack.setCurrentWidget(self.frame_label)
+            self.count_label.setText("frame (picture)")
+        self.time_label.setText(f"t = {entry.time:.6g} s" if entry.time is not None else "t = ?")
+        self.step_label.setText(f"step {entry.step:,}")
+        if self._replay_wanted is not None and self._replay_wanted != position:
+            self.replay_seek(self._replay_wanted)
+        self.replay_shown.emit(position)
 
     def toggle_running(self) -> None:
         if self._running:
@@ -413,7 +653,10 @@ class MainWindow(QMainWindow):
         """Render the current view (with legend) and save it as PNG."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        image = self.view.grab_image()
+        if self.view_stack.currentWidget() is self.frame_label:      # a replayed frame
+            image = self.frame_label.grab().toImage()
+        else:
+            image = self.view.grab_image()
         if not image.save(str(path), "PNG"):
             raise OSError(f"{path}: could not write the screenshot")
         self.statusBar().showMessage(f"screenshot {path}", 5000)
@@ -502,6 +745,8 @@ class MainWindow(QMainWindow):
 
     @Slot(object, object)
     def _on_loaded(self, info, snapshot) -> None:
+        if self.replay_index is not None:
+            self._leave_replay()
         self.info = info
         self.plotter.loaded(snapshot, keep_history=info["kind"] == "state")
         self.view.reset_ranges()
@@ -557,9 +802,48 @@ class MainWindow(QMainWindow):
         sec = self._last_stats.get("step_seconds")
         if sec:
             self.compute_label.setText(f"{1e3 * sec:.3g} ms/step")
+        self._update_progress(snapshot.time)
         if set(snapshot.attributes()) != set(self._attribute_items()):
             self._set_attributes(snapshot)
         self.snapshot_shown.emit(snapshot)
+
+    #: the ETA is the time left at the speed of the last this many wall seconds
+    ETA_WINDOW_S = 20.0
+
+    def _update_progress(self, t: float) -> None:
+        """Progress bar t / maxSimulationTime and the estimated wall time left (ETA) at the
+        simulated time per wall second of the recent snapshots while running."""
+        import time as _time
+        end = float((self.info or {}).get("end_time") or 0.0)
+        if end <= 0.0:
+            self.progress.hide()
+            self.eta_label.setText("")
+            return
+        self.progress.show()
+        self.progress.setValue(int(round(1000 * min(max(t / end, 0.0), 1.0))))
+        self.progress.setToolTip(f"t = {t:.6g} s of maxSimulationTime {end:g} s")
+        now = _time.perf_counter()
+        marks = self._progress_marks
+        if not self._running or (marks and t < marks[-1][1]):
+            marks.clear()
+        if self._running:
+            marks.append((now, t))
+            while len(marks) > 2 and now - marks[0][0] > self.ETA_WINDOW_S:
+                marks.pop(0)
+        self.eta_label.setText(self.eta_text(t, end))
+
+    def eta_text(self, t: float, end: float) -> str:
+        """'ETA 3 min 20 s' (time left to maxSimulationTime at the recent speed), 'done' at
+        the end, '' when not running or not yet measurable."""
+        if t >= end * (1.0 - 1e-9):
+            return "done"
+        marks = self._progress_marks
+        if not self._running or len(marks) < 2:
+            return ""
+        (w0, t0), (w1, t1) = marks[0], marks[-1]
+        if w1 - w0 < 0.2 or t1 <= t0:
+            return ""
+        return f"ETA {format_duration((end - t) * (w1 - w0) / (t1 - t0))}"
 
     @Slot(bool)
     def _on_running(self, running: bool) -> None:
@@ -745,6 +1029,18 @@ class MainWindow(QMainWindow):
         super().closeEvent(event)
 
 
+def format_duration(seconds: float) -> str:
+    """'45 s', '3 min 20 s', '2 h 05 min', '3 d 4 h' (wall time, for the ETA)."""
+    s = max(float(seconds), 0.0)
+    if s < 60:
+        return f"{s:.0f} s"
+    if s < 3600:
+        return f"{int(s // 60)} min {int(s % 60):02d} s"
+    if s < 86400:
+        return f"{int(s // 3600)} h {int(s % 3600 // 60):02d} min"
+    return f"{int(s // 86400)} d {int(s % 86400 // 3600)} h"
+
+
 def _parse_size(size) -> tuple[int, int] | None:
     if not size:
         return None
@@ -806,8 +1102,9 @@ def check_display() -> None:
 def run_gui(project=None, steps: int | None = None, screenshot=None, renderer: str = "auto",
             color_by: str | None = None, size=None, frames_every: int = 0,
             frames_dir=None, whole_window: bool = False, plotter: bool = False) -> int:
-    """Open the main window on a project or a state file; with ``steps``/``screenshot``: run,
-    save a picture and exit.
+    """Open the main window on a project, a state file or an output folder (replay); with
+    ``steps``/``screenshot``: run, save a picture and exit (a folder: the picture of its first
+    step).
 
     ``whole_window``: the screenshot shows the whole window, not only the render view;
     ``plotter``: show the plotter panel.
@@ -828,10 +1125,15 @@ def run_gui(project=None, steps: int | None = None, screenshot=None, renderer: s
         raise ChipSimError("chipsim gui: --steps/--screenshot need a PROJECT or STATE file")
     if whole_window and not screenshot:
         raise ChipSimError("--whole-window: only with --screenshot FILE")
-    if project and not isinstance(project, dict) and not Path(project).is_file():
-        what = "is a folder, not a project or state file" if Path(project).is_dir() else \
-            "no such file"
-        raise ChipSimError(f"{project}: {what}")
+    folder = bool(project) and not isinstance(project, dict) and Path(project).is_dir()
+    if project and not isinstance(project, dict) and not folder and not Path(project).is_file():
+        raise ChipSimError(f"{project}: no such file or folder")
+    if folder:
+        if steps:
+            raise ChipSimError(f"--steps: {project} is an output folder to replay, there are "
+                               "no steps to run (open one of its state files to run on)")
+        from chipsim.gui.replay import ReplayIndex
+        ReplayIndex.scan(project)           # nothing to replay: one line, exit 2
     if screenshot:
         screenshot = check_writable(screenshot)
     check_display()
@@ -857,7 +1159,7 @@ def run_gui(project=None, steps: int | None = None, screenshot=None, renderer: s
                 app.exit(2)
 
         def apply_color(_info=None):
-            if color_by:
+            if color_by and win.snapshot is not None:
                 snap = win.snapshot
                 if color_by not in snap.attributes():
                     win.show_error("--color-by", snap.unknown_message(color_by))
@@ -881,8 +1183,8 @@ def run_gui(project=None, steps: int | None = None, screenshot=None, renderer: s
                 code["value"] = 2
                 app.exit(2)
                 return
-            print(f"wrote {screenshot} ({win.view.renderer_name} renderer, step "
-                  f"{win.snapshot.step})")
+            shown = win.snapshot.step if win.snapshot is not None else "-"
+            print(f"wrote {screenshot} ({win.view.renderer_name} renderer, step {shown})")
             app.exit(code["value"])
 
         def finish(_step=None):
@@ -906,6 +1208,8 @@ def run_gui(project=None, steps: int | None = None, screenshot=None, renderer: s
             sys.excepthook = crashed
             win.error_shown.connect(fail)
             win.steps_finished.connect(finish)
+            if folder:                  # a replay: the picture of its first step
+                win.replay_shown.connect(lambda _k: apply_color() and finish())
         win.project_loaded.connect(loaded)
         win.show_plotter.setChecked(bool(plotter))
         win.show()

@@ -22,6 +22,10 @@ rigid body every ``seriesIntervall`` steps; its new rows go with each snapshot i
 ``stats["series"]`` for the plotter) and, in CUTTING scenes, ``Cutting`` (the forces.csv rows
 and the cut's summary, ``cutting_summary``). They run between steps on the worker thread and
 cost a few array reads on their rows' steps, nothing on the others.
+
+Replay (``open_replay``, ``replay_show``): an output folder's state files are read here too,
+one per request, into Snapshots (the last ``REPLAY_CACHE`` kept), so the GUI thread reads no
+files while the slider moves.
 """
 
 from __future__ import annotations
@@ -54,6 +58,10 @@ class SimulationWorker(QObject):
     finished = Signal(str)
     #: path of a state file written
     saved = Signal(str)
+    #: (info, ReplayIndex) after an output folder was opened for replay
+    replay_opened = Signal(object, object)
+    #: (position, ReplayEntry, Snapshot or None for a frame-only step) for ``replay_show``
+    replay_frame = Signal(int, object, object)
 
     def __init__(self, batch_seconds: float = 0.05):
         super().__init__()
@@ -73,6 +81,10 @@ class SimulationWorker(QObject):
         #: stop took effect at the end of the step in flight)
         self.stop_requested_at = None
         self.steps_after_stop = 0
+        #: the open replay (``chipsim.gui.replay.ReplayIndex``) and its first state's snapshot
+        self.replay = None
+        self.replay_base = None
+        self._replay_cache = {}
 
     # --- thread-safe calls from the GUI thread ------------------------------------------------
 
@@ -112,6 +124,7 @@ class SimulationWorker(QObject):
                              f"{source}: {type(err).__name__}: {err}\n\n{traceback.format_exc()}")
             return
         self.sim, self.source, self.state_path = sim, source, None
+        self.replay = None
         self._attach_recorders()
         self._announce("project")
 
@@ -129,6 +142,7 @@ class SimulationWorker(QObject):
             self.failed.emit("Cannot load the state", f"{path}: {type(err).__name__}: {err}")
             return
         self.sim, self.state_path = sim, str(path)
+        self.replay = None
         self._attach_recorders()
         self._announce("state")
 
@@ -191,6 +205,73 @@ class SimulationWorker(QObject):
     def stop(self) -> None:
         self._stop.set()
 
+    # --- replay -------------------------------------------------------------------------------
+
+    #: state snapshots kept for replay (moving the slider back and forth reads no file twice)
+    REPLAY_CACHE = 48
+
+    @Slot(str)
+    def open_replay(self, folder: str) -> None:
+        """Index an output folder (``chipsim.gui.replay``); the first state file is loaded as
+        a Simulation once, for the scene's rigid surfaces and symmetry planes. The simulation
+        is let go: a replay only reads files (Resume loads a state to run on)."""
+        from collections import OrderedDict
+
+        from chipsim.gui.replay import ReplayIndex
+        from chipsim.simulation import Simulation
+        self._halt()
+        try:
+            index = ReplayIndex.scan(folder)
+            base = None
+            first = next((e for e in index.entries if e.state is not None), None)
+            if first is not None:
+                sim = Simulation.load(first.state)
+                base = Snapshot.from_simulation(sim)
+        except ChipSimError as err:
+            self.failed.emit("Cannot open the folder", str(err))
+            return
+        except Exception as err:                            # noqa: BLE001
+            self.failed.emit("Cannot open the folder", f"{folder}: {type(err).__name__}: {err}")
+            return
+        self.sim, self.source, self.state_path = None, None, None
+        self.replay, self.replay_base = index, base
+        self._replay_cache = OrderedDict()
+        if first is not None:
+            self._replay_cache[first.state] = base
+        info = {"kind": "replay", "source": str(folder), "entries": len(index),
+                "states": len(index.states),
+                "frames": sum(e.frame is not None for e in index.entries),
+                "solver": sim.solver.name if base is not None else "",
+                "method": sim.spec.method if base is not None else "",
+                "dim": sim.spec.dim if base is not None else 0,
+                "notes": []}
+        self.replay_opened.emit(info, index)
+
+    @Slot(int)
+    def replay_show(self, position: int) -> None:
+        """Read entry ``position`` of the open replay and emit ``replay_frame``."""
+        from chipsim.gui.replay import load_snapshot
+        index = getattr(self, "replay", None)
+        if index is None or not 0 <= position < len(index):
+            return
+        entry = index[position]
+        snap = None
+        if entry.state is not None:
+            snap = self._replay_cache.get(entry.state)
+            if snap is None:
+                try:
+                    snap = load_snapshot(entry, self.replay_base)
+                except Exception as err:                    # noqa: BLE001 (a damaged file)
+                    self.failed.emit("Cannot read the state", f"{entry.state}: {err}")
+                    snap = None
+                else:
+                    self._replay_cache[entry.state] = snap
+                    while len(self._replay_cache) > self.REPLAY_CACHE:
+                        self._replay_cache.popitem(last=False)
+            else:
+                self._replay_cache.move_to_end(entry.state)
+        self.replay_frame.emit(position, entry, snap)
+
     # --- recorders ----------------------------------------------------------------------------
 
     def _attach_recorders(self) -> None:
@@ -226,7 +307,8 @@ class SimulationWorker(QObject):
             path = self.source if not isinstance(self.source, dict) else ""
         info = {"kind": kind, "source": str(path or ""),
                 "particles": sim.state.n, "solver": sim.solver.name, "method": sim.spec.method,
-                "dim": sim.spec.dim, "notes": list(sim.notes), "dt": sim.dt}
+                "dim": sim.spec.dim, "notes": list(sim.notes), "dt": sim.dt,
+                "end_time": float(sim.spec["maxSimulationTime"] or 0.0)}
         self._consumed.clear()
         self.loaded.emit(info, Snapshot.from_simulation(sim))
 
