@@ -10,6 +10,11 @@ Mouse: left drag orbits (free camera: looks around; 2D scenes stay face-on and p
 right or middle drag pans, the wheel zooms. Camera presets (``set_preset``: fit all, front,
 side, top, cutting zone) refit the view; Home refits with the current one.
 Keys: W/S or Up/Down forward/back, A/D or Left/Right sideways, Q/E down/up, Home resets the view.
+
+Probe: with no button down, the particle under the pointer is looked up
+(``chipsim.render.probe.pick``) and ``probed(index, rows)`` is emitted (-1 and no rows when
+there is none); Ctrl + left click picks a point (the particle's centre), and two picks emit
+``distance_measured(text)``.
 """
 
 from __future__ import annotations
@@ -50,6 +55,10 @@ class GLView(QOpenGLWidget):
     renderer_changed = Signal(str, str)
     frame_drawn = Signal(float)
     render_failed = Signal(str)
+    #: (snapshot index or -1, [(name, value text)]) of the particle under the pointer
+    probed = Signal(int, object)
+    #: the distance between the last two Ctrl + click picks
+    distance_measured = Signal(str)
 
     def __init__(self, renderer: str = "auto", parent=None):
         super().__init__(parent)
@@ -75,6 +84,15 @@ class GLView(QOpenGLWidget):
         self.last_frame_ms = 0.0
         #: glFinish at the end of every paint, so ``last_frame_ms`` is the finished frame
         self.finish_each_frame = False
+        self.setMouseTracking(True)
+        self._probe_at = None
+        self.probe_index = -1
+        self.picks: list = []
+        from PySide6.QtCore import QTimer
+        self._probe_timer = QTimer(self)
+        self._probe_timer.setSingleShot(True)
+        self._probe_timer.setInterval(30)          # at most ~30 look-ups a second
+        self._probe_timer.timeout.connect(self._probe)
 
     # --- data ---------------------------------------------------------------------------------
 
@@ -213,17 +231,53 @@ class GLView(QOpenGLWidget):
 
     # --- mouse and keyboard -------------------------------------------------------------------
 
+    def pick_at(self, x: float, y: float) -> int:
+        """Snapshot index of the particle drawn at widget point (x, y), or -1."""
+        if self.data is None or self.camera is None or self.snapshot is None:
+            return -1
+        from chipsim.render.probe import pick
+        k = pick(self.data, self.camera, max(self.width(), 1), max(self.height(), 1), x, y)
+        return -1 if k is None else k
+
+    def _probe(self) -> None:
+        if self._probe_at is None or self.snapshot is None:
+            return
+        from chipsim.render.probe import probe_rows
+        k = self.pick_at(*self._probe_at)
+        self.probe_index = k
+        self.probed.emit(k, probe_rows(self.snapshot, k) if k >= 0 else [])
+
+    def leaveEvent(self, event) -> None:
+        self._probe_at = None
+        if self.probe_index >= 0:
+            self.probe_index = -1
+            self.probed.emit(-1, [])
+        super().leaveEvent(event)
+
     def mousePressEvent(self, event) -> None:
         self._mouse = event.position().toPoint()
         self._button = event.button()
         self.setFocus()
+        if (event.button() == Qt.MouseButton.LeftButton
+                and event.modifiers() & Qt.KeyboardModifier.ControlModifier):
+            self._mouse = None                     # a pick, not a drag
+            k = self.pick_at(event.position().x(), event.position().y())
+            if k >= 0:
+                from chipsim.render.probe import distance_text
+                self.picks = (self.picks + [self.snapshot.positions3()[k]])[-2:]
+                if len(self.picks) == 2:
+                    self.distance_measured.emit(distance_text(*self.picks))
 
     def mouseReleaseEvent(self, event) -> None:
         self._mouse = None
         self._button = None
 
     def mouseMoveEvent(self, event) -> None:
-        if self._mouse is None or self.camera is None:
+        if self._mouse is None:
+            self._probe_at = (event.position().x(), event.position().y())
+            self._probe_timer.start()
+            return
+        if self.camera is None:
             return
         pos = event.position().toPoint()
         d: QPoint = pos - self._mouse

@@ -169,6 +169,11 @@ class MainWindow(QMainWindow):
         self.view.frame_drawn.connect(self._on_frame_drawn)
         self._awaiting_paint = False
         self.view.render_failed.connect(lambda msg: self.show_error("Renderer", msg))
+        self.view.probed.connect(self._on_probed)
+        self.view.distance_measured.connect(
+            lambda text: self.statusBar().showMessage(text, 15000))
+        #: the rows of the last probe (the particle under the pointer), [] for none
+        self.probe_rows: list = []
         self._fps_timer = QTimer(self)
         self._fps_timer.timeout.connect(self._update_fps)
         self._fps_timer.start(500)
@@ -806,6 +811,24 @@ class MainWindow(QMainWindow):
         if set(snapshot.attributes()) != set(self._attribute_items()):
             self._set_attributes(snapshot)
         self.snapshot_shown.emit(snapshot)
+
+    def _on_probed(self, index: int, rows) -> None:
+        """The particle under the pointer: its number, material and the value it is coloured
+        by in the status bar, all its values in the tooltip."""
+        self.probe_rows = list(rows)
+        if index < 0 or not rows:
+            self.probe_label.setText("")
+            self.probe_label.setToolTip("the particle under the mouse pointer")
+            return
+        values = dict(rows)
+        from chipsim.render.labels import attribute_label
+        label, _unit = attribute_label(self.snapshot, self.attribute())
+        shown = values.get(label) or values.get(f"|{label}|")
+        text = f"{values['particle'].split(' ')[0]} {values['material']}"
+        if shown and self.attribute() != "material":
+            text += f": {label} {shown}"
+        self.probe_label.setText(text)
+        self.probe_label.setToolTip("\n".join(f"{k}: {v}" for k, v in rows))
 
     #: the ETA is the time left at the speed of the last this many wall seconds
     ETA_WINDOW_S = 20.0

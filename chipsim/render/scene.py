@@ -89,6 +89,8 @@ class RenderData:
     mesh_normals: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.float32))
     mesh_colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 4), np.uint8))
     mesh_opaque: int = 0
+    #: (k,) int64: the snapshot index of every drawn particle (for the probe)
+    index: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
 
     @property
     def count(self) -> int:
@@ -241,7 +243,7 @@ def surface_geometry(snapshot, settings: RenderSettings):
     opaque = int(sum(p.shape[0] for p in pos))
     if snapshot.symmetry_planes:
         from chipsim.snapshot_geometry import plane_quad
-        grow = 0.05 * size
+        grow = 0.15 * size
         for plane in snapshot.symmetry_planes:
             quad = plane_quad(plane, lo - grow, hi + grow, snapshot.dim,
                               band=PLANE_BAND * size).reshape(-1, 3)
@@ -503,4 +505,4 @@ def build_render_data(snapshot, settings: RenderSettings,
         line_colors=np.ascontiguousarray(np.concatenate(line_colors), np.uint8),
         ring_radius=ring, legend=legend, bounds=(lo, hi), total=snapshot.n,
         spheres=not settings.vector_field, mesh_positions=mpos, mesh_normals=mnrm,
-        mesh_colors=mcol, mesh_opaque=opaque)
+        mesh_colors=mcol, mesh_opaque=opaque, index=np.flatnonzero(mask))
