@@ -225,8 +225,17 @@ def surface_geometry(snapshot, settings: RenderSettings):
     size = float((hi - lo).max()) if snapshot.n else 1.0
     lift = np.array([0.0, 0.0, 1e-3 * size]) if snapshot.dim == 2 else np.zeros(3)
     by_material = settings.attribute == "material"
+    section = slab_range(snapshot, settings) if snapshot.dim == 3 else None
     for surf in snapshot.surfaces:
-        tri = surf.world_triangles().reshape(-1, 3)
+        tri3 = surf.world_triangles()
+        nrm3 = surf.normals
+        if section is not None and tri3.shape[0]:
+            # a clipping slab: only the surface within it (the tool's section, seen through
+            # its cut; the faces in front of the slab would hide it)
+            axis, a, b = section
+            keep = (tri3[:, :, axis].max(axis=1) >= a) & (tri3[:, :, axis].min(axis=1) <= b)
+            tri3, nrm3 = tri3[keep], nrm3[keep]
+        tri = tri3.reshape(-1, 3)
         if tri.shape[0] == 0:
             continue
         if by_material and surf.material >= 0:
@@ -234,7 +243,7 @@ def surface_geometry(snapshot, settings: RenderSettings):
         else:
             rgb = np.array(SURFACE_GREY, np.uint8)
         pos.append(tri)
-        nrm.append(surf.normals.reshape(-1, 3))
+        nrm.append(nrm3.reshape(-1, 3))
         col.append(np.tile(np.r_[rgb, 255].astype(np.uint8), (tri.shape[0], 1)))
         edge = surf.world_outline()
         if edge.shape[0]:
@@ -245,6 +254,8 @@ def surface_geometry(snapshot, settings: RenderSettings):
         from chipsim.snapshot_geometry import plane_quad
         grow = 0.15 * size
         for plane in snapshot.symmetry_planes:
+            if section is not None and abs(plane.normal[section[0]]) > 0.9:
+                continue                        # it would cover the slab
             quad = plane_quad(plane, lo - grow, hi + grow, snapshot.dim,
                               band=PLANE_BAND * size).reshape(-1, 3)
             pos.append(quad)
@@ -270,6 +281,19 @@ def _stack_lines(lines, lcol):
 def surface_bodies(snapshot) -> np.ndarray:
     """State body indices drawn as rigid surfaces, (k,) int64."""
     return np.array([s.body for s in snapshot.surfaces], np.int64)
+
+
+def slab_range(snapshot, settings: RenderSettings):
+    """(axis, lo, hi) [m] of the clipping slab, or None when not clipping."""
+    if not settings.clip or snapshot.n == 0:
+        return None
+    axis = int(settings.clip_axis)
+    lo, hi = snapshot.bounds()
+    centre = lo[axis] + float(settings.clip_center) * (hi[axis] - lo[axis])
+    thick = settings.clip_thickness
+    if thick is None:
+        thick = 2.0 * float(np.median(snapshot.radius))
+    return axis, centre - 0.5 * thick, centre + 0.5 * thick
 
 
 def slab(snapshot, settings: RenderSettings) -> np.ndarray:

@@ -81,3 +81,51 @@ def test_the_tool_is_drawn_where_it_is(qtbot, window, renderer, tmp_path):
     parts = image_array(window.view.grab_image())
     drawn = np.abs(parts.astype(int) - background_rgb(window.view.settings)).max(axis=2) > 3
     assert 0.01 < drawn[inside].mean() < 0.5
+
+
+def coarse_taylor_bar() -> dict:
+    """The Taylor bar (its anvil is the symmetry plane y = 0) at twice the sample distance."""
+    import json
+    data = json.loads((ROOT / "projects" / "validation" / "taylor_bar_3d.json").read_text())
+    data["sampleDistanceTable"][0]["value"] = 0.0008
+    data["smoothingLength"] = 0.0024
+    return data
+
+
+@pytest.mark.parametrize("renderer", ["modern", "legacy"])
+def test_the_symmetry_plane_is_drawn_under_the_bar(qtbot, window, renderer):
+    wait_loaded(qtbot, window, coarse_taylor_bar())
+    window.set_renderer(renderer)
+    snap = window.snapshot
+    (plane,) = snap.symmetry_planes
+    assert np.allclose(plane.normal, [0, 1, 0]) and np.allclose(plane.point, 0)
+    window.flat.setChecked(True)
+    window.view.update_settings(show_legend=False)
+    view = window.view
+    on = image_array(view.grab_image())
+    view.update_settings(rigid_surfaces=False)
+    off = image_array(view.grab_image())
+    view.update_settings(rigid_surfaces=True)
+    bg = background_rgb(view.settings)
+    h, w = on.shape[:2]
+    # where the plane is (CPU reference of the drawn quad), outside the bar
+    from chipsim.render.scene import PLANE_RGBA
+    from chipsim.snapshot_geometry import plane_quad
+    lo, hi = snap.bounds()
+    size = float((hi - lo).max())
+    quad = plane_quad(plane, lo - 0.15 * size, hi + 0.15 * size, 3)
+
+    class Quad:                                     # what tool_mask reads
+        @staticmethod
+        def world_triangles():
+            return quad.astype(np.float32)
+
+    inside = tool_mask(view.camera, Quad, w, h) & \
+        (np.abs(off.astype(int) - bg).max(axis=2) <= 3)
+    assert inside.sum() > 0.02 * w * h
+    a = PLANE_RGBA[3] / 255.0
+    blend = np.round(bg * (1 - a) + np.array(PLANE_RGBA[:3]) * a).astype(int)
+    assert (np.abs(on.astype(int) - blend).max(axis=2) <= 3)[inside].mean() > 0.97
+    outside = ~tool_mask(view.camera, Quad, w, h, erode=0) & \
+        (np.abs(off.astype(int) - bg).max(axis=2) <= 3)
+    assert (np.abs(on.astype(int) - bg).max(axis=2) <= 3)[outside].mean() > 0.99
