@@ -262,8 +262,29 @@ PARAMS: list[Param] = [
           choices=("wcsph", "pcisph"), new=True),
     Param("sphSoundSpeed", "float", "m/s", DERIVED,
           "Reference speed of sound c0 of the fluids (weakly compressible SPH: about 10 x the "
-          "largest flow speed). Default: sqrt(K / rho) of each fluid, K its "
-          "viscosityStiffness (bulk modulus).", "sph", positive=True, new=True),
+          "largest flow speed). Default: chosen from the scene, 10 x the largest expected "
+          "speed U = max(sqrt(2 g H), v0) (H from the fluid's top to the scene's lowest "
+          "particle, v0 the largest initial speed), so density varies by about 1 %; "
+          "sqrt(K / rho) of each fluid (K its viscosityStiffness, bulk modulus) where U = 0.",
+          "sph", positive=True, new=True),
+    Param("artificialViscositySpeed", "float", "m/s", DERIVED,
+          "Fluids: the speed c in Monaghan's artificial viscosity (alpha c mu_ij). Default: "
+          "the fluid's sound speed c0. With a sound speed above the 10 U the scene needs "
+          "(sphSoundSpeed) the viscosity grows with c0; setting this to 10 U keeps it at the "
+          "scene's (chipsim info prints the value).", "sph", positive=True, new=True),
+    Param("densityDiffusion", "float", "", 0.1,
+          "Fluids, weakly compressible with continuity density: delta of the delta-SPH "
+          "density diffusion (Molteni & Colagrossi 2009, with the renormalised density "
+          "gradient of Antuono et al. 2010), drho_i/dt += 2 delta h c0 sum_j psi_ij "
+          "(x_ji . grad W) / r^2 m_j/rho_j; it removes the density noise of the continuity "
+          "equation (noisy "
+          "pressures, spray at free surfaces). 0: off. Not used with summation density or "
+          "PCISPH.", "sph", minimum=0.0, new=True),
+    Param("hydrostaticStart", "bool", "", True,
+          "Fluids with continuity density (WCSPH): a fluid body at rest that rests on a wall "
+          "or solid starts with the density of its hydrostatic pressure rho0 g (y_top - y), "
+          "so it does not sink and ring at the start; falling bodies start at rho0.", "sph",
+          new=True),
     Param("clampNegativePressure", "bool", "", True,
           "Fluids: negative pressures are set to zero (no tension at free surfaces).", "sph",
           new=True),

@@ -183,3 +183,128 @@ def test_viscous_acceleration_is_nu_laplacian(laplacian):
     # pressure is negligible (c0 = 1e-6 m/s); the x-acceleration is viscous only
     np.testing.assert_allclose(st.a[inner, 0], expect, rtol=0.05 if laplacian == "brookshaw"
                                else 0.15)
+
+
+# --- defaults chosen from the scene, density diffusion (issue 17) -------------------------------
+
+def column(s=0.01, w=0.1, h=0.2, **extra):
+    """A 2D water column ``w`` x ``h`` on a floor of boundary particles, default gravity and no
+    sphSoundSpeed (only geometry and resolution given)."""
+    bodies = [{"name": "water", "material": "Water",
+               "geometry": {"box": {"center": [0.5 * w, 0.5 * h], "size": [w, h]}}},
+              {"name": "floor", "material": "Floor", "boundary": True,
+               "geometry": {"box": {"center": [0.5 * w, -0.5 * s], "size": [w + 6 * s,
+                                                                          s * (1 + 1e-9)]}}}]
+    d = {"sceneType": "SPH_BODIES", "dimension": 2, "bodies": bodies,
+         "sampleDistanceTable": [{"material": "Water", "value": s},
+                                 {"material": "Floor", "value": s}]}
+    d.update(extra)
+    return Simulation.from_dict(d)
+
+
+def test_sound_speed_chosen_from_the_scene(tmp_path):
+    """No sphSoundSpeed: c0 = 10 max(sqrt(2 g H), v0) with H from the fluid's top particle to
+    the scene's lowest particle (the floor's centre line), and the run log says so; a resumed
+    run keeps it although the fluid has moved."""
+    s, h = 0.01, 0.2
+    sim = column(s=s, h=h)
+    H = (h - 0.5 * s) - (-0.5 * s)
+    expect = 10.0 * math.sqrt(2.0 * 9.81 * H)
+    k = sim.state.material_names.index("Water")
+    assert sim.solver.c0[k] == pytest.approx(expect, rel=1e-12)
+    assert sim.solver.speed == pytest.approx(expect, rel=1e-12)
+    assert any("chosen from the scene" in n and "free fall" in n for n in sim.notes)
+    sim.run(steps=50)
+    path = tmp_path / "state.h5"
+    sim.save(path)
+    back = Simulation.load(path)
+    assert back.solver.c0[k] == sim.solver.c0[k]
+    # a given sound speed is used as it is, and the artificial viscosity uses it unless told
+    given = column(s=s, h=h, sphSoundSpeed=50.0)
+    assert given.solver.c0[k] == 50.0 and given.solver.c_av[k] == 50.0
+    assert any("artificialViscositySpeed" in n for n in given.notes)
+    capped = column(s=s, h=h, sphSoundSpeed=50.0, artificialViscositySpeed=19.0)
+    assert capped.solver.c0[k] == 50.0 and capped.solver.c_av[k] == 19.0
+
+
+def test_sound_speed_from_initial_velocity():
+    """A fluid thrown faster than it can fall: c0 = 10 |v0|."""
+    s = 0.01
+    bodies = [{"name": "water", "material": "Water", "velocity": [6.0, -8.0, 0.0],
+               "geometry": {"box": {"center": [0.0, 0.05], "size": [0.05, 0.05]}}}]
+    sim = Simulation.from_dict({"sceneType": "SPH_BODIES", "dimension": 2, "bodies": bodies,
+                                "sampleDistanceTable": [{"material": "Water", "value": s}]})
+    k = sim.state.material_names.index("Water")
+    assert sim.solver.c0[k] == pytest.approx(100.0, rel=1e-12)
+    assert any("initial speed 10 m/s" in n for n in sim.notes)
+
+
+def diffusion_of(sim, rho_field, renormalised=True):
+    """D_i of density_diffusion.py for the density field ``rho_field(x)`` on ``sim``'s fluid."""
+    from chipsim.solvers.sph import density_diffusion as DD
+    st, sv = sim.state, sim.solver
+    fluid = sv.role == FL.FLUID
+    st.rho[fluid] = rho_field(st.x[fluid])
+    sv._neighbours(st)
+    v = sv.verlet
+    grad = np.zeros_like(st.x)
+    if renormalised:
+        DD.density_gradient(st.x, st.m, st.rho, sv.role, v.start, v.index, sv.kernel_codes[1],
+                            sv.H, grad)
+    out = np.zeros(st.n)
+    DD.add_density_diffusion(st.x, st.m, st.rho, grad, st.material, sv.role, sv.free, sv.c0,
+                             v.start, v.index, sv.kernel_codes[1], sv.H, 0.1, out)
+    return out, grad, fluid
+
+
+def test_density_diffusion_is_exact_for_linear_fields_and_conserves_mass():
+    """Antuono et al. (2010): the renormalised gradient is exact for a linear density field at
+    every particle, free surface and corners included, so D = 0 there (a resting fluid's
+    hydrostatic profile is not diffused); for any field sum_i V_i D_i = 0 (mass)."""
+    sim = blob(n_fluid=(12, 10), wall=False, densityMethod="continuity")
+    a = np.array([3.0e3, -7.0e3])                     # [kg/m^4]
+    D, grad, fluid = diffusion_of(sim, lambda x: 998.2 + x @ a)
+    np.testing.assert_allclose(grad[fluid], np.broadcast_to(a, grad[fluid].shape), rtol=1e-9)
+    plain, _, _ = diffusion_of(sim, lambda x: 998.2 + x @ a, renormalised=False)
+    assert np.abs(D[fluid]).max() < 1e-9 * np.abs(plain[fluid]).max()
+    rng = np.random.default_rng(4)
+    st = sim.state
+    st.x[fluid] += 0.1e-3 * rng.normal(size=(fluid.sum(), 2))
+    D, _, _ = diffusion_of(sim, lambda x: 998.2 * (1 + 0.01 * rng.normal(size=len(x))))
+    V = st.m / st.rho
+    assert abs(np.sum(V[fluid] * D[fluid])) < 1e-12 * np.sum(V[fluid] * np.abs(D[fluid]))
+
+
+def test_density_diffusion_is_delta_h_c0_laplacian():
+    """Molteni & Colagrossi (2009): without the gradient correction D = delta h c0
+    laplacian(rho) inside the fluid (rho = rho0 (1 + k x^2): 2 k rho0 delta h c0, within 5 %,
+    the Brookshaw Laplacian's accuracy on the lattice); with it, the quadratic part is removed
+    too (trapezoidal rule: only the 4th-order remainder diffuses), |D| below 1 % of that."""
+    sim = blob(n_fluid=(20, 20), wall=False, densityMethod="continuity")
+    st, sv = sim.state, sim.solver
+    k = 1e2                                           # [1/m^2]
+    x0 = st.x[:, 0].mean()
+    field = lambda x: 998.2 * (1 + k * (x[:, 0] - x0) ** 2)   # noqa: E731
+    plain, _, fluid = diffusion_of(sim, field, renormalised=False)
+    D, _, _ = diffusion_of(sim, field)
+    c = st.x - st.x[fluid].mean(axis=0)
+    inner = fluid & (np.abs(c[:, 0]) < 5e-3) & (np.abs(c[:, 1]) < 5e-3)
+    expect = 0.1 * 0.5 * sv.H * 10.0 * 2 * k * 998.2
+    np.testing.assert_allclose(plain[inner], expect, rtol=0.05)
+    assert np.abs(D[inner]).max() < 0.01 * expect
+
+
+def test_density_diffusion_smooths_a_checkerboard():
+    """A density checkerboard (the continuity equation's noise): D pulls every particle towards
+    the mean, at the rate of the grid-scale Laplacian."""
+    sim = blob(n_fluid=(16, 16), wall=False, densityMethod="continuity")
+    st = sim.state
+    s = 1e-3
+    ij = np.round((st.x - st.x.min(axis=0)) / s).astype(int)
+    sign = np.where((ij[:, 0] + ij[:, 1]) % 2 == 0, 1.0, -1.0)
+    pattern = {tuple(p): sg for p, sg in zip(st.x.round(9).tolist(), sign)}
+    D, _, fluid = diffusion_of(sim, lambda x: 998.2 + 2.0 * np.array(
+        [pattern[tuple(p)] for p in x.round(9).tolist()]))
+    c = st.x - st.x[fluid].mean(axis=0)
+    inner = fluid & (np.abs(c[:, 0]) < 4e-3) & (np.abs(c[:, 1]) < 4e-3)
+    assert np.all(D[inner] * sign[inner] < 0.0)

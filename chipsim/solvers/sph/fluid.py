@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from chipsim.solvers.sph import kernels as K
@@ -311,3 +312,75 @@ def fluid_energy(rho, m, material, role, rho0, c0, eos, clamp, out):
         else:
             e = c2 * (math.log(x) + 1.0 / x - 1.0)
         out[i] = m[i] * e
+
+
+#: the reference sound speed chosen from the scene is this many times its largest expected speed
+MACH_FACTOR = 10.0
+
+
+def expected_speed(x, v, role, material, k, g) -> tuple[float, float, float]:
+    """The largest flow speed a fluid of material ``k`` can be expected to reach [m/s], with
+    its two parts ``(U, sqrt(2 g H), v0)``.
+
+    ``U = max(sqrt(2 g H), v0)``: the free-fall speed from the fluid's highest particle down to
+    the lowest particle of the scene (``H`` [m] along ``y``, ``g`` [m/s^2] the fluid's gravity;
+    Torricelli: a dam-break surge front or a falling block reaches about this speed), and the
+    largest initial speed ``v0`` of any particle (fluid, or a moving wall that drives it).
+    ``x: (n, d) [m]``, ``v: (n, d) [m/s]``."""
+    mine = (role == FLUID) & (material == k)
+    if not mine.any():
+        return 0.0, 0.0, 0.0
+    H = float(x[mine, 1].max() - x[:, 1].min())
+    fall = math.sqrt(2.0 * max(g, 0.0) * max(H, 0.0))
+    v0 = float(np.sqrt((v * v).sum(axis=1)).max()) if len(v) else 0.0
+    return max(fall, v0), fall, v0
+
+
+def scene_sound_speed(U: float) -> float:
+    """Weakly compressible reference sound speed from the scene's largest expected speed
+    ``U`` [m/s]: ``c0 = 10 U`` [m/s] (Monaghan 1994, "Simulating free surface flows with SPH",
+    J. Comput. Phys. 110, 399-406: a Mach number ``M = U / c0 = 0.1`` keeps the density
+    variation ``|rho - rho0| / rho0 ~ M^2`` at about 1 %)."""
+    return MACH_FACTOR * U
+
+
+def hydrostatic_start(x, v, body, role, material, rho0, c0, g, eos, s, H, rho) -> list[int]:
+    """Start the fluid bodies that rest on something in hydrostatic equilibrium; returns the
+    bodies set.
+
+    A fluid body (``body`` index) is at rest when all its particles have ``v = 0`` and rests on
+    something when a non-fluid particle lies less than ``H`` [m] below its lowest particle
+    within its horizontal extent (``H`` the kernel support). Its particles then get the
+    density of the hydrostatic pressure ``p = rho0 g (y_top - y)`` [Pa] (``y_top`` the body's
+    highest particle + ``s/2``, ``s`` its sample distance [m]) through the equation of state:
+    Tait ``rho = rho0 (1 + 7 p / (rho0 c0^2))^(1/7)``, linear ``rho = rho0 + p / c0^2``
+    [kg/m^3] (inverses of ``pressure_of``). Without it a column released at rest first sinks
+    and rings with its lowest acoustic mode (period about 4 y_top / c0), which the small
+    artificial viscosity damps only over seconds. A falling block (not resting) keeps
+    ``rho0``: in free fall its pressure is zero. ``x, v: (n, d)``, ``rho: (n,)`` written."""
+    done = []
+    fluid = role == FLUID
+    other = ~fluid
+    d = x.shape[1]
+    for b in np.unique(body[fluid]):
+        mine = fluid & (body == b)
+        if np.any(v[mine] != 0.0):
+            continue
+        k = int(material[mine][0])
+        if g[k] <= 0.0:
+            continue
+        xm = x[mine]
+        y_low = xm[:, 1].min()
+        below = other & (x[:, 1] < y_low) & (x[:, 1] > y_low - H)
+        for c in [0] + ([2] if d == 3 else []):
+            below &= (x[:, c] >= xm[:, c].min() - H) & (x[:, c] <= xm[:, c].max() + H)
+        if not below.any():
+            continue
+        r0, c2 = rho0[k], c0[k] * c0[k]
+        p = r0 * g[k] * (xm[:, 1].max() + 0.5 * s - xm[:, 1])
+        if eos == TAIT:
+            rho[mine] = r0 * (1.0 + TAIT_GAMMA * p / (r0 * c2)) ** (1.0 / TAIT_GAMMA)
+        else:
+            rho[mine] = r0 + p / c2
+        done.append(int(b))
+    return done

@@ -93,7 +93,7 @@ def pcisph_pressure(solver, state) -> None:
     # the non-pressure fluid forces (artificial viscosity, viscosity) with p = 0
     v = sv.verlet
     FL.fluid_forces(state.x, state.v, state.m, state.rho, p, sv.Vb, state.material, sv.role,
-                    sv.free, sv.rho0, sv.c0, sv.visc, v.start, v.index, sv.kernel_codes[1],
+                    sv.free, sv.rho0, sv.c_av, sv.visc, v.start, v.index, sv.kernel_codes[1],
                     sv.kernel_codes[2], sv.lap_mode, sv.av[0], sv.av[1], sv.H, False, w["err"],
                     state.a)
     delta = sv.pci_delta0 / (dt * dt)

@@ -51,6 +51,7 @@ from chipsim.solvers.base import Solver
 from chipsim.solvers.contact import RigidSurfaces
 from chipsim.solvers.sph import boundary as B
 from chipsim.solvers.sph import contact as C
+from chipsim.solvers.sph import density_diffusion as DD
 from chipsim.solvers.sph import fluid as FL
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph.fluid import FLUID, SOLID, WALL
@@ -202,10 +203,14 @@ class SPHSolver(Solver):
 
         # fluid sound speed and solid P-wave speed per material
         c0 = np.zeros(len(mats))
+        self.c_av = np.zeros(len(mats))
+        U = self._expected_speeds(state, mats, resume)
         for k, m in enumerate(mats):
             if m.kind == "fluid":
                 if spec["sphSoundSpeed"] is not None:
                     c0[k] = spec["sphSoundSpeed"]
+                elif U[k] > 0.0:
+                    c0[k] = FL.scene_sound_speed(U[k])
                 elif m.viscosityStiffness > 0:
                     c0[k] = math.sqrt(m.viscosityStiffness / m.density)
                 elif np.any(mat[role == FLUID] == k):
@@ -215,6 +220,9 @@ class SPHSolver(Solver):
                                        source=spec.source)
             elif m.youngsModulus > 0:
                 c0[k] = p_wave_speed(m.youngsModulus, m.poissonRatio, m.density)
+            # the artificial viscosity's speed (artificialViscositySpeed; default c0)
+            self.c_av[k] = c0[k] if spec["artificialViscositySpeed"] is None or \
+                m.kind != "fluid" else spec["artificialViscositySpeed"]
         self.signal_speed_by_material = c0
         self.c0 = np.ascontiguousarray(c0)
 
@@ -269,6 +277,9 @@ class SPHSolver(Solver):
         self.pcisph = spec["pressureSolver"] == "pcisph"
         self.av = (float(spec["artificialViscosityAlpha"]), float(spec["artificialViscosityBeta"]))
         self.lap_mode = 0 if spec["viscosityLaplacian"] == "brookshaw" else 1
+        # delta-SPH density diffusion: weakly compressible with continuity density only
+        self.delta = float(spec["densityDiffusion"]) if self.continuity and not self.pcisph \
+            else 0.0
         self.collisions = False
         if self.has_fluid:
             self._init_fluid(state, resume)
@@ -395,6 +406,7 @@ class SPHSolver(Solver):
             state.extra["sph_pressure"] = np.zeros(n)
         self.drho = np.zeros(n)
         self.rho_old = np.zeros(n)
+        self.rho_grad = np.zeros((n, state.dim))
         if "sph_drho" not in state.extra or not resume:
             state.extra["sph_drho"] = np.zeros(n)
         self._first_fluid_step = not resume
@@ -404,6 +416,15 @@ class SPHSolver(Solver):
             state.rho[fluid] = self.rho0[state.material[fluid]]
             if not self.continuity or self.pcisph:
                 self._scale_fluid_masses(state)
+            elif self.spec["hydrostaticStart"]:
+                s_f = min(self.spec.materials[state.material_names[k]].sampleDistance
+                          for k in np.unique(state.material[fluid]))
+                set_ = FL.hydrostatic_start(state.x, state.v, state.body, self.role,
+                                            state.material, self.rho0, self.c0, self.g,
+                                            self.eos, s_f, self.H, state.rho)
+                if set_:
+                    self.notes.append(f"fluid bodies {set_} at rest on a wall: start in "
+                                      "hydrostatic equilibrium")
         if self.pcisph:
             k = int(np.unique(state.material[fluid])[0])
             s_f = self.spec.materials[state.material_names[k]].sampleDistance
@@ -415,9 +436,45 @@ class SPHSolver(Solver):
             f"{'Tait' if self.eos == FL.TAIT else 'linear'} equation of state, "
             f"{'PCISPH' if self.pcisph else 'WCSPH'}, c0 = "
             + ", ".join(f"{self.c0[k]:.4g}" for k in np.unique(state.material[fluid])) + " m/s"
+            + (f"; density diffusion delta = {self.delta:g} (Antuono et al. 2010)"
+               if self.delta > 0.0 else "")
             + ("; boundary-particle collisions (seed 4.2)" if self.collisions else "")
             + (f"; wall volumes x {self.gamma:.3f} (flat-wall calibration)"
                if getattr(self, "gamma", None) is not None else ""))
+
+    def _expected_speeds(self, state, mats, resume: bool) -> np.ndarray:
+        """Largest expected speed U [m/s] of every fluid material (``fluid.expected_speed``)
+        from the scene at the start; kept in the state (``sph_expected_speed``), so a resumed
+        run keeps the sound speed and viscosity it started with."""
+        saved = state.rigid.get("sph_expected_speed")
+        if resume and saved is not None and np.shape(saved) == (len(mats),):
+            return np.asarray(saved, np.float64)
+        U = np.zeros(len(mats))
+        for k, m in enumerate(mats):
+            if m.kind != "fluid":
+                continue
+            U[k], fall, v0 = FL.expected_speed(state.x, state.v, self.role, state.material, k,
+                                               float(self.g[k]))
+            if U[k] <= 0.0:
+                continue
+            why = (f"free fall sqrt(2 g H) = {fall:.3g} m/s" if fall >= v0
+                   else f"initial speed {v0:.3g} m/s")
+            c_scene = FL.scene_sound_speed(U[k])
+            if self.spec["sphSoundSpeed"] is None:
+                self.notes.append(f"fluid '{m.name}': sound speed c0 = {c_scene:.4g} m/s "
+                                  f"chosen from the scene: {FL.MACH_FACTOR:g} x the largest "
+                                  f"expected speed ({why}; density varies by about 1 %)")
+            elif self.spec["sphSoundSpeed"] > c_scene and \
+                    self.spec["artificialViscositySpeed"] is None:
+                self.notes.append(f"fluid '{m.name}': sphSoundSpeed = "
+                                  f"{self.spec['sphSoundSpeed']:g} m/s is above the "
+                                  f"{c_scene:.4g} m/s the scene needs ({FL.MACH_FACTOR:g} x "
+                                  f"{why}): the artificial viscosity grows with it "
+                                  f"(artificialViscositySpeed = {c_scene:.3g} keeps it at "
+                                  "the scene's)")
+        if np.any(U > 0.0):
+            state.rigid["sph_expected_speed"] = U
+        return U
 
     def _scale_fluid_masses(self, state) -> None:
         """Summation density: scale the fluid masses so that the densest interior particle of
@@ -515,9 +572,15 @@ class SPHSolver(Solver):
         v = self.verlet
         want = self.continuity and not self.pcisph
         FL.fluid_forces(state.x, state.v, state.m, state.rho, state.extra["sph_pressure"],
-                        self.Vb, state.material, self.role, self.free, self.rho0, self.c0,
+                        self.Vb, state.material, self.role, self.free, self.rho0, self.c_av,
                         self.visc, v.start, v.index, self.kernel_codes[1], self.kernel_codes[2],
                         self.lap_mode, self.av[0], self.av[1], self.H, want, self.drho, state.a)
+        if want and self.delta > 0.0:
+            DD.density_gradient(state.x, state.m, state.rho, self.role, v.start, v.index,
+                                self.kernel_codes[1], self.H, self.rho_grad)
+            DD.add_density_diffusion(state.x, state.m, state.rho, self.rho_grad, state.material,
+                                     self.role, self.free, self.c0, v.start, v.index,
+                                     self.kernel_codes[1], self.H, self.delta, self.drho)
         if want and self._first_fluid_step:
             # the start of a run: the rate at t = 0 is the predictor's first rate
             state.extra["sph_drho"][:] = self.drho
