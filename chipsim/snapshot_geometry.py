@@ -10,9 +10,9 @@ once per surfaces object from their public members (``programs[b].evaluate``, ``
 - 2D (plane strain): the region ``phi < 0`` as filled triangles (z = 0) plus its outline, from
   a grid of ``phi`` values (marching squares: each cell cut by the zero line with linear
   interpolation along its edges; runs of inside cells merged into one quad per row);
-- 3D: a triangle mesh of ``phi = 0`` by naive surface nets (one vertex per cell the surface
-  crosses, at the mean of its edge crossings, projected onto the surface with
-  ``x -= phi grad phi``; one quad per crossed grid edge), normals ``grad phi``.
+- 3D: a triangle mesh of ``phi = 0`` by surface nets (one vertex per cell the surface
+  crosses, placed by dual contouring so sharp edges stay sharp; one quad per crossed grid
+  edge), normals ``grad phi``.
 
 Infinite bodies (a half-space floor) are cut to the box of the scene's particles grown by
 ``MARGIN`` of its size. Symmetry planes (project key ``symmetryPlanes``) are kept as point and
@@ -35,6 +35,10 @@ CELLS_2D = 320
 CELLS_3D = 72
 #: infinite bodies are cut to the particles' box grown by this fraction of its size
 MARGIN = 0.15
+#: dual-contouring regularisation: weight of the crossings' mean against the tangent planes
+QEF_REG = 1.0
+#: 3D: vertex normals more than this off a triangle's own normal are replaced by it [deg]
+CREASE_DEG = 30.0
 
 _CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
@@ -174,16 +178,17 @@ def contour_2d(evaluate, lo, hi, cells: int = CELLS_2D):
 def surface_nets_3d(evaluate, lo, hi, cells: int = CELLS_3D):
     """(triangles (t, 3, 3), normals (t, 3, 3)) of ``phi = 0`` within [lo, hi] (3,).
 
-    Naive surface nets (Gibson 1998): see the module docstring."""
+    Surface nets (Gibson 1998) with the vertex of each crossed cell placed as in dual
+    contouring (Ju et al. 2002): the point nearest, in least squares, to the tangent planes
+    at the cell's edge crossings (normals ``grad phi``), pulled towards their mean
+    (regularisation ``QEF_REG``) and kept inside the cell; sharp edges and corners stay sharp,
+    flat faces flat. One quad per crossed grid edge; vertex normals ``grad phi``."""
     ax = _grid_axes(lo, hi, cells)
     phi = _phi_grid(evaluate, ax)
     inside = phi < 0.0
-    shape = np.array(phi.shape)
-    ncell = shape - 1
-    acc = np.zeros(tuple(ncell) + (3,))
-    cnt = np.zeros(tuple(ncell))
+    ncell = np.array(phi.shape) - 1
     node = [np.asarray(a) for a in ax]
-    quads = []
+    quads, lin_all, pts_all = [], [], []
     for axis in range(3):
         lo_sl = [slice(None)] * 3
         hi_sl = [slice(None)] * 3
@@ -207,32 +212,95 @@ def surface_nets_3d(evaluate, lo, hi, cells: int = CELLS_3D):
             around.append(cell)
         for cell in around:
             ok = np.all((cell >= 0) & (cell < ncell), axis=1)
-            c = cell[ok]
-            np.add.at(acc, (c[:, 0], c[:, 1], c[:, 2]), p[ok])
-            np.add.at(cnt, (c[:, 0], c[:, 1], c[:, 2]), 1.0)
+            lin_all.append(np.ravel_multi_index(cell[ok].T, tuple(ncell)))
+            pts_all.append(p[ok])
         valid = np.all([np.all((cell >= 0) & (cell < ncell), axis=1) for cell in around],
                        axis=0)
         # (the winding is not used: the renderers light both sides, normals are grad phi)
         q = np.stack(around, axis=1)[valid]           # (k, 4, 3) cell indices
-        quads.append(q)
+        quads.append(np.ravel_multi_index(q.reshape(-1, 3).T, tuple(ncell)).reshape(-1, 4))
     if not quads:
         return np.zeros((0, 3, 3)), np.zeros((0, 3, 3))
-    q = np.concatenate(quads)
-    verts = acc[q[..., 0], q[..., 1], q[..., 2]] / np.maximum(
-        cnt[q[..., 0], q[..., 1], q[..., 2]], 1.0)[..., None]         # (k, 4, 3)
-    flat = verts.reshape(-1, 3)
-    for _ in range(2):                                 # onto the surface
-        ph, gr = evaluate(flat)
-        gr = np.asarray(gr, np.float64)
-        flat = flat - np.asarray(ph)[:, None] * gr
-    _, gr = evaluate(flat)
+    lin = np.concatenate(lin_all)
+    pts = np.concatenate(pts_all)
+    _, gp = evaluate(pts)
+    n = np.asarray(gp, np.float64)
+    n /= np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
+    cells_used, inv = np.unique(lin, return_inverse=True)
+    m = cells_used.size
+    count = np.bincount(inv, minlength=m).astype(np.float64)
+    mass = np.stack([np.bincount(inv, pts[:, c], m) for c in range(3)], axis=1) / count[:, None]
+    ata = np.zeros((m, 3, 3))
+    np.add.at(ata, inv, n[:, :, None] * n[:, None, :])
+    rhs = np.zeros((m, 3))
+    np.add.at(rhs, inv, n * np.sum(n * (pts - mass[inv]), axis=1)[:, None])
+    reg = QEF_REG * count[:, None, None] * np.eye(3)
+    vert = mass + np.linalg.solve(ata + reg, rhs[..., None])[..., 0]
+    # inside the cell
+    ijk = np.stack(np.unravel_index(cells_used, tuple(ncell)), axis=1)
+    clo = np.stack([node[c][ijk[:, c]] for c in range(3)], axis=1)
+    chi = np.stack([node[c][ijk[:, c] + 1] for c in range(3)], axis=1)
+    vert = np.clip(vert, clo, chi)
+    q = np.searchsorted(cells_used, np.concatenate(quads))          # (k, 4) vertex numbers
+    _, gr = evaluate(vert)
     gr = np.asarray(gr, np.float64)
     gr /= np.maximum(np.linalg.norm(gr, axis=1), 1e-300)[:, None]
-    v = flat.reshape(-1, 4, 3)
-    n = gr.reshape(-1, 4, 3)
+    v, nv = vert[q], gr[q]                                          # (k, 4, 3)
+
+    def bend(a, b, c, d):
+        """cos of the angle between the normals of triangles abc and acd."""
+        n1 = np.cross(v[:, b] - v[:, a], v[:, c] - v[:, a])
+        n2 = np.cross(v[:, c] - v[:, a], v[:, d] - v[:, a])
+        den = np.linalg.norm(n1, axis=1) * np.linalg.norm(n2, axis=1)
+        return np.where(den > 0, np.sum(n1 * n2, axis=1) / np.maximum(den, 1e-300), 1.0)
+
+    # split each quad along the diagonal that folds it least (a quad across a sharp edge
+    # split the other way folds into a spike)
+    other = bend(1, 2, 3, 0) > bend(0, 1, 2, 3)
+    split = np.where(other[:, None], np.array([1, 2, 3, 0]), np.array([0, 1, 2, 3]))
+    rows = np.arange(q.shape[0])[:, None]
+    v, nv = v[rows, split], nv[rows, split]
     tri = np.concatenate([v[:, [0, 1, 2]], v[:, [0, 2, 3]]])
-    nrm = np.concatenate([n[:, [0, 1, 2]], n[:, [0, 2, 3]]])
+    nrm = np.concatenate([nv[:, [0, 1, 2]], nv[:, [0, 2, 3]]])
+    # creases: a vertex on a sharp edge has the gradient of one of its faces; where that is
+    # more than CREASE_DEG off the triangle's own normal, the triangle's normal shades it
+    face = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    length = np.linalg.norm(face, axis=1)
+    ok = length > 0
+    face[ok] /= length[ok, None]
+    face *= np.where(np.sum(face * nrm.sum(axis=1), axis=1) < 0, -1.0, 1.0)[:, None]
+    off = (np.sum(nrm * face[:, None, :], axis=2) < np.cos(np.radians(CREASE_DEG))) & \
+        ok[:, None]
+    nrm = np.where(off[..., None], face[:, None, :], nrm)
     return tri, nrm
+
+
+def clipped(evaluate, lo, hi):
+    """``evaluate`` of the shape intersected with the box [lo, hi]: ``max(phi, phi_box)``
+    with the gradient of the one that is larger. An infinite body (a half-space floor) cut to
+    the scene's box is a closed solid whose faces on the box are drawn too."""
+    lo = np.asarray(lo, np.float64)
+    hi = np.asarray(hi, np.float64)
+    centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+
+    def ev(p):
+        p = np.asarray(p, np.float64)
+        phi, grad = evaluate(p)
+        phi, grad = np.asarray(phi, np.float64), np.asarray(grad, np.float64)
+        rel = p - centre
+        q = np.abs(rel) - half
+        out = np.maximum(q, 0.0)
+        d_out = np.linalg.norm(out, axis=1)
+        d = d_out + np.minimum(q.max(axis=1), 0.0)
+        g = np.where(d_out[:, None] > 0, out / np.maximum(d_out, 1e-300)[:, None], 0.0)
+        inner = d_out <= 0
+        k = np.argmax(q, axis=1)
+        g[np.flatnonzero(inner), k[inner]] = 1.0
+        g *= np.where(rel < 0, -1.0, 1.0)
+        box = d > phi
+        return np.where(box, d, phi), np.where(box[:, None], g, grad)
+
+    return ev
 
 
 def _box_for(surfaces, b: int, scene_lo, scene_hi):
@@ -266,7 +334,8 @@ def extract_surfaces(surfaces, state) -> tuple[RigidSurface, ...]:
         mine = np.flatnonzero(np.asarray(state.body) == body)
         material = int(state.material[mine[0]]) if mine.size else -1
         lo, hi = _box_for(surfaces, b, scene_lo, scene_hi)
-        evaluate = surfaces.programs[b].evaluate
+        grow = 1e-6 * float(np.max(hi - lo))
+        evaluate = clipped(surfaces.programs[b].evaluate, lo - grow, hi + grow)
         if d == 2:
             tri, outline = contour_2d(evaluate, lo, hi)
             nrm = np.zeros_like(tri)
@@ -333,7 +402,9 @@ def plane_quad(plane: SymmetryPlane, lo, hi, dim: int, band: float = 0.0) -> np.
 
     3D: the rectangle of the plane that covers the box's projection onto it. 2D: the plane is
     a line in the x-y plane; a band of width ``band`` [m] on its far side (away from the
-    material) along the part of the line within the box."""
+    material) along the part of the line within the box. The triangles wind counter-clockwise
+    seen from the material's side (3D; 2D: from +z), so the renderers, culling back faces,
+    draw a plane behind the material and never in front of it."""
     lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
     n, p0 = plane.normal, plane.point
     if dim == 2:

@@ -372,7 +372,13 @@ class ModernRenderer(Renderer):
             GL.glEnable(GL.GL_BLEND)
             GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
             GL.glDepthMask(GL.GL_FALSE)
+            # a plane is seen from the material's side only (its front face, see
+            # chipsim.snapshot_geometry.plane_quad): never tinting the material in front
+            GL.glEnable(GL.GL_CULL_FACE)
+            GL.glFrontFace(GL.GL_CCW)
+            GL.glCullFace(GL.GL_BACK)
             self._draw_mesh(view, proj, gamma, settings, n_opaque, n_clear)
+            GL.glDisable(GL.GL_CULL_FACE)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
         GL.glUseProgram(0)

@@ -138,7 +138,11 @@ class LegacyRenderer(Renderer):
             GL.glEnable(GL.GL_BLEND)
             GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
             GL.glDepthMask(GL.GL_FALSE)
+            GL.glEnable(GL.GL_CULL_FACE)             # planes seen from the material's side
+            GL.glFrontFace(GL.GL_CCW)
+            GL.glCullFace(GL.GL_BACK)
             self._draw_mesh(mesh, mesh[3], mesh[0].shape[0] - mesh[3], False, view)
+            GL.glDisable(GL.GL_CULL_FACE)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
         GL.glDisable(GL.GL_FOG)
