@@ -24,12 +24,13 @@ def test_cutting_project_opens_steps_and_shows_particles(qtbot, window, tmp_path
 
 @pytest.mark.parametrize("name, reported", [("aisi1045_oxley", True),
                                             ("seed_sph_cutting", True),
-                                            ("seed_mca_cutting", False)])
+                                            ("seed_mca_cutting", True)])
 def test_plotter_shows_the_tool_force_where_the_solver_reports_it(qtbot, window, name,
                                                                   reported):
     """The plotter's force chart reads the worker's series rows (``Simulation.body_forces``):
-    the rigid-surface tool and the SPH tool of boundary particles report it; the MCA particle
-    tool does not yet (the chart says "not reported by this solver")."""
+    the rigid-surface tool, the SPH tool of boundary particles and, since MCASolver.body_forces
+    (516f0d6), the MCA particle tool report it (a solver that does not says so in the chart:
+    test_plotter_history.py)."""
     wait_loaded(qtbot, window, ROOT / "projects" / "cutting" / f"{name}.json", timeout=120000)
     window.show_plotter.setChecked(True)
     run_steps(qtbot, window, 40, timeout=120000)
