@@ -535,6 +535,7 @@ class MainWindow(QMainWindow):
 
     def _leave_replay(self) -> None:
         self.replay_stop()
+        self.plotter.set_cursor(None)
         self.replay_index = None
         self.replay_position = -1
         self._replay_wanted = None
@@ -556,6 +557,7 @@ class MainWindow(QMainWindow):
         self.replay_slider.setValue(0)
         self.replay_slider.blockSignals(False)
         self.replay_bar.show()
+        self.plotter.load_run(info["source"])       # the run's own series, a cursor on it
         self.out_folder = Path(info["source"])
         self._add_recent(info["source"])
         self.setWindowTitle(f"ChipSim - replay {Path(info['source']).name} ("
@@ -600,6 +602,7 @@ class MainWindow(QMainWindow):
             self.count_label.setText("frame (picture)")
         self.time_label.setText(f"t = {entry.time:.6g} s" if entry.time is not None else "t = ?")
         self.step_label.setText(f"step {entry.step:,}")
+        self.plotter.set_cursor(entry.time)
         if self._replay_wanted is not None and self._replay_wanted != position:
             self.replay_seek(self._replay_wanted)
         self.replay_shown.emit(position)

@@ -15,6 +15,10 @@ History: opening a project starts a new one; Load state keeps the history of the
 up to the state's time and goes on from there (a state of another scene starts a new one).
 Going back in time (an earlier state) drops the points after it, never the ones before.
 ``to_csv`` writes the series (time first).
+
+Replay (``load_run``): the charts show a finished run's own files, ``series.csv`` (energies,
+the tool force) or, from older runs, ``rigid_forces.csv``, and a cursor marks the time of the
+step shown (``set_cursor``).
 """
 
 from __future__ import annotations
@@ -54,6 +58,8 @@ class Plotter(QWidget):
         self.clear()
 
     def clear(self) -> None:
+        #: the time of the replayed step [s], drawn as a vertical line; None: no cursor
+        self.cursor = None
         self.series: dict[str, list[float]] = {"time": []}
         for _title, lines in CHARTS:
             for name, _c in lines:
@@ -107,6 +113,62 @@ class Plotter(QWidget):
         if len(fr["time"]) > MAX_POINTS:
             for k in fr:
                 fr[k] = fr[k][::2]
+        self.update()
+
+    def load_run(self, folder) -> bool:
+        """The history of a finished run from its folder's files (replay): energies and the
+        tool force from ``series.csv``, else the tool force from ``rigid_forces.csv``. Returns
+        whether anything was read."""
+        import csv
+        from pathlib import Path
+        self.clear()
+        folder = Path(folder)
+
+        def read(name):
+            try:
+                with open(folder / name, newline="") as f:
+                    rows = list(csv.reader(f))
+            except OSError:
+                return None
+            if len(rows) < 2:
+                return None
+            head = rows[0]
+            try:
+                data = np.array([[float(v) for v in r] for r in rows[1:] if len(r) == len(head)])
+            except ValueError:
+                return None
+            return {c: data[:, k] for k, c in enumerate(head)} if data.size else None
+
+        got = False
+        series = read("series.csv")
+        if series is not None and "time" in series:
+            n = series["time"].size
+            nan = np.full(n, np.nan)
+            s = self.series
+            s["time"] = list(series["time"])
+            fx = series.get("force_tool_x", nan)
+            fy = series.get("force_tool_y", nan)
+            s["force_x"], s["force_y"] = list(fx), list(fy)
+            s["force_abs"] = list(np.hypot(fx, fy))
+            s["kinetic"] = list(series.get("energy_kinetic", nan))
+            s["elastic"] = list(series.get("energy_elastic", nan))
+            s["max_speed"] = list(nan)
+            if "force_tool_x" in series:
+                self.add_series(["time", "force_tool_x", "force_tool_y"],
+                                list(zip(series["time"], fx, fy)))
+            got = True
+        if not self.force_rows["time"]:
+            rigid = read("rigid_forces.csv")
+            if rigid is not None and "tool_Fx" in rigid and "tool_Fy" in rigid:
+                self.add_series(["time", "force_tool_x", "force_tool_y"],
+                                list(zip(rigid["time"], rigid["tool_Fx"], rigid["tool_Fy"])))
+                got = True
+        self.update()
+        return got
+
+    def set_cursor(self, t: float | None) -> None:
+        """Mark time ``t`` [s] in every chart (replay), None for no mark."""
+        self.cursor = None if t is None else float(t)
         self.update()
 
     def add(self, snapshot) -> None:
@@ -228,3 +290,7 @@ class Plotter(QWidget):
             poly = QPolygonF([QPointF(float(a), float(b)) for a, b in zip(px, py)])
             p.setPen(QPen(QColor(colour), 1.5))
             p.drawPolyline(poly)
+        if self.cursor is not None and not single and t0 <= self.cursor <= t1:
+            x = rect.left() + (self.cursor - t0) / (t1 - t0) * rect.width()
+            p.setPen(QPen(QColor(255, 210, 90), 1.0, Qt.PenStyle.DashLine))
+            p.drawLine(QPointF(x, rect.top()), QPointF(x, rect.bottom()))

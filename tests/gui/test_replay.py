@@ -71,6 +71,11 @@ def test_slider_plays_the_states_and_frames_of_a_run_folder(qtbot, window, run_f
     assert window.view_stack.currentWidget() is window.view
     assert window.snapshot.step == 10 and window.time_label.text() == "t = 1e-05 s"
     assert "step 10" in window.replay_label.text()
+    # the plotter shows the run's own series.csv (a row every 20 steps), a cursor at t
+    assert window.plotter.series["time"] == pytest.approx([0.0, 2e-5, 4e-5])
+    assert window.plotter.series["kinetic"][0] == pytest.approx(0.5 * 1000 * window.snapshot.m[
+        window.snapshot.body == 0].mean() * 60.0 ** 2, rel=1e-6)
+    assert window.plotter.cursor == pytest.approx(1e-5)
     col10 = steel_column(window)
     show(qtbot, window, 4)
     assert window.snapshot.step == 40 and window.time_label.text() == "t = 4e-05 s"
