@@ -1,7 +1,11 @@
 """Command line: ``chipsim info|run ...``.
 
-User errors (a bad project file, a foreign state file, a blow-up) print one clear message and
-exit with code 2; there is no traceback for them.
+User errors (a bad project file, a foreign state file) print one clear message and exit with
+code 2; there is no traceback for them. A run that blows up (``chipsim.simulation``'s blow-up
+detector: non-finite positions, a particle moving several diameters per step, energy growth
+nothing paid for) stops with one line, ``chipsim: unstable: the run blew up at step ...``, after
+writing its files (``run.json`` with status "unstable"), and exits with code 3
+(``EXIT_UNSTABLE``).
 """
 
 from __future__ import annotations
@@ -14,6 +18,9 @@ from pathlib import Path
 
 from chipsim import __version__
 from chipsim.errors import ChipSimError
+
+#: exit code of ``chipsim run`` when the run blew up
+EXIT_UNSTABLE = 3
 
 
 def _bbox(x):
@@ -130,7 +137,9 @@ def cmd_run(args) -> int:
     from chipsim.io.atomic import atomic_write_text
     atomic_write_text(out / "run.json", json.dumps(finite_or_none(run), indent=2))
     if error is not None:
-        raise error
+        line = " ".join(str(error).split())
+        print(f"chipsim: unstable: {line} (files so far in {out})", file=sys.stderr)
+        return EXIT_UNSTABLE
     saved = run["state_files"]
     print(f"ran {run['steps']} steps to t = {sim.time:.6g} s in {wall:.2f} s wall "
           f"({sim.state.n:,} particles)")

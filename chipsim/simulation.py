@@ -6,6 +6,45 @@
     sim2 = Simulation.load("out/state.h5")     # continues bit-identically
 
 See ``chipsim.solvers.base`` for the leapfrog step.
+
+The blow-up detector (every front end: ``Simulation.step`` runs it every
+``FINITE_CHECK_EVERY`` steps, ``run`` also at its end) raises ``BlowUpError`` (a
+``SimulationError``; ``chipsim run`` exits with code 3, a sweep marks the run "unstable", the
+GUI worker stops) on the first of
+
+1. a non-finite position (``check_finite``);
+2. a free particle moving more than ``BLOWUP_DIAMETERS_PER_STEP`` of its diameters in one step
+   (``check_finite``): an explicit step that is stable keeps every particle within a fraction
+   of a spacing per step (the CFL condition, Courant, Friedrichs and Lewy 1928);
+3. energy growth that nothing paid for (``check_energy``, every ``FINITE_CHECK_EVERY`` steps
+   only, so that the check never changes when a solver evaluates its energy):
+
+       E(t) - E(0) > ENERGY_GROWTH_LIMIT * (E_s + W(t) + E_in(t))
+
+   with ``E`` the solver's total energy (kinetic, potential, elastic, contact, fluid, the
+   rigid surfaces' work, ...; conserved by the leapfrog scheme up to dissipation and a bounded
+   oscillating error: Verlet 1967; Hairer, Lubich and Wanner, Geometric Numerical Integration,
+   2nd ed. 2006, ch. IX), ``E_s`` the energy scale of the scene
+   (``chipsim.batch.metrics.energy_scale``: the initial energy components plus
+   ``M (g H + v_ref^2 / 2)``), ``W(t) = sum_steps sum_b |F_b . v_b| dt`` an upper bound on the
+   work the moving fixed bodies ``b`` (tools, punches) did, from the force on each
+   (``Solver.body_forces``) and its prescribed mean velocity ``v_b`` after every step, and
+   ``E_in(t)`` the energy the model itself put in (``Solver.energy_input``: MCA links form at
+   ``r_min`` above their potential's minimum). A run that is stable keeps
+   ``E(t) - E(0) <= W + E_in`` up to that oscillating error: measured, at most 0.96 of
+   ``E_s + W + E_in`` in the tests and the shipped projects, except the seed's MCA collisions
+   in every step of an overlap (``mcaCollisions: "always"``, which feeds energy in by design:
+   5.4 after 1000 steps of the cube at rest); a numerical instability grows the energy
+   exponentially, by orders of magnitude within a few hundred steps (the seed's cube at rest
+   with stepTime 5e-6 s: 133 at step 100; 3e-6 s: 32). ``ENERGY_GROWTH_LIMIT = 10`` separates
+   the two. Where the work is unknown the energy rule is off, with a note: the force on a
+   moving fixed body is not reported, or a body has moving fixed particles and free ones (a
+   bar pulled at a fixed end layer: the force on those particles is no body force). The
+   baseline ``E(0)`` is taken at the first step of a new run (after what its caller set up)
+   and at the first check after a resume.
+
+The sweeps' ``energyGrowthLimit`` (``chipsim.batch.metrics``: ``(E(t) - E(0)) / E_s``, default
+10, without ``W`` and ``E_in``) stays the criterion of a sweep's metrics.
 """
 
 from __future__ import annotations
@@ -29,6 +68,18 @@ FINITE_CHECK_EVERY = 100
 #: (the CFL condition), and contact and neighbour search assume it
 BLOWUP_DIAMETERS_PER_STEP = 5.0
 
+#: the total energy may grow by at most this many times the scene's energy scale plus the
+#: energy put in (the work of its moving fixed bodies, the model's own input; module docstring)
+ENERGY_GROWTH_LIMIT = 10.0
+
+_HINT = "try a smaller stepTime or timeStepMode \"auto\""
+
+
+class BlowUpError(SimulationError):
+    """The run blew up (the detector of the module docstring); ``chipsim run`` exits with 3."""
+
+    exit_code = 3
+
 
 class Simulation:
     """A scene in time: ``state`` (arrays), ``solver``, ``spec`` (the validated project)."""
@@ -43,10 +94,17 @@ class Simulation:
         self.solver.init(state, spec, resume=resume)
         self.notes = ([note] if note else []) + list(self.solver.notes) + list(spec.warnings)
         self._dt_warned = False
+        self._energy0 = None
+        self._movers = {}
+        #: the last and the largest energy growth of ``check_energy`` (NaN before a baseline)
+        self.energy_growth = self.energy_growth_peak = math.nan
         if not resume:
             self.solver.pre_step(state)
             self.solver.step(state)
             state.dt = self._next_dt()
+        # a new run takes the baseline at its first step (after what a caller set up), a
+        # resumed one at its first check
+        self._baseline_due = not resume
 
     # --- construction -------------------------------------------------------------------------
 
@@ -183,6 +241,9 @@ class Simulation:
     def step(self, n: int = 1) -> None:
         """Advance ``n`` steps (kick-drift-kick leapfrog)."""
         s, solver = self.state, self.solver
+        if n > 0 and self._baseline_due:
+            self._baseline_due = False
+            self._energy_baseline()
         for _ in range(n):
             dt = s.dt
             solver.kick(s, 0.5 * dt)
@@ -193,8 +254,11 @@ class Simulation:
             solver.post_step(s)
             s.time += dt
             s.step += 1
+            if self._movers:
+                self._add_work(dt)
             if s.step % FINITE_CHECK_EVERY == 0:
                 self.check_finite()
+                self.check_energy()
             s.dt = self._next_dt()
 
     def run(self, until: float | None = None, steps: int | None = None, callback=None,
@@ -244,10 +308,10 @@ class Simulation:
         st = self.state
         x = st.x
         ok = np.isfinite(x).all(axis=1)
-        hint = "try a smaller stepTime or timeStepMode \"auto\""
+        hint = _HINT
         if not ok.all():
             i = int(np.argmin(ok))
-            raise SimulationError(
+            raise BlowUpError(
                 f"the run blew up at step {st.step} (t = {st.time:.6g} s): "
                 f"particle {i} (id {int(st.id[i])}) has position {x[i].tolist()}; {hint}")
         if st.n == 0 or not st.dt > 0.0:
@@ -261,10 +325,82 @@ class Simulation:
         speed = math.sqrt(float(v2[i]))
         size = 2.0 * float(st.radius[i])
         if size > 0.0 and not speed * st.dt <= BLOWUP_DIAMETERS_PER_STEP * size:
-            raise SimulationError(
+            raise BlowUpError(
                 f"the run blew up at step {st.step} (t = {st.time:.6g} s): particle {i} "
                 f"(id {int(st.id[i])}) moves at {speed:.3g} m/s, {speed * st.dt / size:.3g} "
                 f"particle diameters per step (dt {st.dt:.3g} s); {hint}")
+
+    def _energy_baseline(self) -> None:
+        """``E(0)``, ``E_s`` and the moving fixed bodies' velocities for ``check_energy``."""
+        from chipsim.batch.metrics import energy_scale
+        st = self.state
+        e0 = self.solver.energy(st)
+        total = float(e0.get("total", math.nan))
+        if not math.isfinite(total):
+            return
+        gmax = max((abs(m.gravity) for m in self.spec.materials.values()), default=0.0)
+        self._energy0 = total
+        self._energy_scale = energy_scale(e0, st, gmax)
+        self.energy_growth = self.energy_growth_peak = 0.0
+        self._work = 0.0
+        self._input0 = self.solver.energy_input(st)
+        self._movers = {}
+        moving = st.fixed & np.any(st.v != 0.0, axis=1)
+        held = st.fixed | st.boundary
+        for b in np.unique(st.body[moving]).tolist():
+            mine = st.body == b
+            if not held[mine].all():
+                # moving fixed particles of a body that also has free ones (a pulled end, a
+                # moving clamp): the force on them is no body force, their work is unknown
+                self._energy0 = math.nan
+                self.energy_growth = math.nan
+                self._movers = {}
+                self.notes.append(f"body {self.body_names[b]} has moving fixed particles "
+                                  "and free ones: the blow-up detector checks no energy "
+                                  "growth (their work is not counted)")
+                return
+            vb = st.v[mine].mean(axis=0)
+            self._movers[int(b)] = np.pad(vb, (0, 3 - vb.size))
+
+    def _add_work(self, dt: float) -> None:
+        """``W += sum_b |F_b . v_b| dt`` over the moving fixed bodies after a step (the force
+        of the step's force evaluation); a body whose force is not reported turns the energy
+        rule off, with a note."""
+        got = self.solver.body_forces(self.state)
+        for b, vb in self._movers.items():
+            f = got.get(b)
+            if f is None or not np.isfinite(f).all():
+                self._energy0 = math.nan              # the work is unknown: the rule is off
+                self.energy_growth = math.nan
+                self._movers = {}
+                self.notes.append(f"the force on the moving body {self.body_names[b]} is not "
+                                  "reported: the blow-up detector checks no energy growth")
+                return
+            self._work += abs(float(f[0] * vb[0] + f[1] * vb[1] + f[2] * vb[2])) * dt
+
+    def check_energy(self) -> None:
+        """Raise ``BlowUpError`` when the total energy grew beyond ``ENERGY_GROWTH_LIMIT``
+        times the energy scale plus the work of the moving fixed bodies (module docstring);
+        the first call after a resume takes the baseline."""
+        if self._energy0 is None:
+            self._energy_baseline()
+            return
+        st = self.state
+        if not math.isfinite(self._energy0):
+            return
+        e = self.solver.energy(st)
+        total = float(e.get("total", math.nan))
+        put_in = self._work + (self.solver.energy_input(st) - self._input0)
+        allowed = self._energy_scale + put_in
+        growth = (total - self._energy0) / allowed
+        self.energy_growth = growth
+        self.energy_growth_peak = max(self.energy_growth_peak, growth)
+        if not growth <= ENERGY_GROWTH_LIMIT:              # NaN too
+            raise BlowUpError(
+                f"the run blew up at step {st.step} (t = {st.time:.6g} s): the total energy "
+                f"grew from {self._energy0:.4g} J to {total:.4g} J, {growth:.3g} times the "
+                f"energy scale {self._energy_scale:.3g} J plus the {put_in:.3g} J put in "
+                f"(limit {ENERGY_GROWTH_LIMIT:g}); {_HINT}")
 
     # --- state files --------------------------------------------------------------------------
 

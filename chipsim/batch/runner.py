@@ -18,8 +18,10 @@ and writes into the folder:
   ``chipsim.batch.metrics`` and ``chipsim.recorders.series``).
 
 Status of a run (``result.json["status"]``):
-``ok`` finished and stable; ``unstable`` finished early because positions went non-finite or the
-energy grew past the limit (a result: a re-run would blow up the same way, so it is kept);
+``ok`` finished and stable; ``unstable`` finished early because the run blew up (the blow-up
+detector of ``chipsim.simulation``: non-finite positions, a particle moving several diameters per
+step, energy growth nothing paid for; the reason is its message) or the energy grew past the
+sweep's limit (a result: a re-run would blow up the same way, so it is kept);
 ``timeout`` stopped at the wall-clock limit; ``error`` the run raised (a message and, in
 run.log, the traceback); ``crashed`` the run's process died (a signal, out of memory);
 ``failed`` the task itself was lost (its Dask worker died). Only ``ok`` and ``unstable`` count
@@ -170,7 +172,7 @@ def run_one(run_dir, digest: str = "", timeout: float = math.inf,
         except SimulationError as err:
             sim.stop = None
             status, stable = UNSTABLE, False
-            result["reason"] = f"non-finite positions: {err}"
+            result["reason"] = str(err)
         if sim.stop is not None:
             status = sim.stop.status
             stable = False if status == UNSTABLE else None

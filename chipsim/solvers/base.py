@@ -92,6 +92,12 @@ class Solver:
         NaN, never as a made-up zero). The base solver reports none."""
         return {}
 
+    def energy_input(self, state) -> float:
+        """Energy [J] the model itself put into the particles since ``init``, outside the
+        forces' work (MCA: the potential of links as they form); the blow-up detector counts
+        it as work done (``chipsim.simulation``). The base solver puts none in."""
+        return 0.0
+
     def init(self, state, spec, resume: bool = False) -> None:
         self.spec = spec
         self.g = np.array([spec.materials[n].gravity for n in state.material_names], np.float64)

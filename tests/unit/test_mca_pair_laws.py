@@ -106,7 +106,7 @@ def run_kernels(x, v, omega, radius, material, G, rows, cols, linked, gamma, P, 
     with np.errstate(divide="ignore"):
         inv_shear = 1.0 / G
     changes = fn(x, v, omega, radius, material, inv_shear, start, j, linked, contact, gamma,
-                 F.complete(P), calibrated, dt, fpair, pgeo, True)
+                 F.complete(P), calibrated, dt, fpair, pgeo, True, np.zeros(n))
     a = np.zeros_like(x)
     torque = np.zeros((n, 3))
     ftot = np.zeros((n, 3))

@@ -83,7 +83,7 @@ def test_positions_going_non_finite_make_the_run_unstable(tmp_path):
                      stepTime=1.0, maxSimulationTime=1000.0)
     res = runner.run_one(folder, log=quiet, monitor_every=10_000)
     assert res["status"] == "unstable" and res["stable"] is False
-    assert res["reason"].startswith("non-finite positions: the run blew up at step")
+    assert res["reason"].startswith("the run blew up at step")
     assert res["steps"] <= 100                # Simulation checks positions every 100 steps
     text = (folder / "result.json").read_text()
     json.loads(text, parse_constant=lambda c: pytest.fail(f"{c} in result.json"))

@@ -50,18 +50,7 @@ import math
 
 from numba import njit
 
-from chipsim.solvers.mca.forces import ALPHA, KN, R0, SIGMA, lj_energy
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _potential(r, P, a, b, calibrated):
-    """Pair potential at ``r`` [J] relative to its minimum, mean of both directions."""
-    if calibrated:
-        ha = r - P[SIGMA, a, b]
-        hb = r - P[SIGMA, b, a]
-        return 0.25 * (P[KN, a, b] * ha * ha + P[KN, b, a] * hb * hb)
-    return 0.5 * (lj_energy(r, P[ALPHA, a, b], P[SIGMA, a, b])
-                  + lj_energy(r, P[ALPHA, b, a], P[SIGMA, b, a]))
+from chipsim.solvers.mca.forces import R0, pair_potential
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -110,7 +99,7 @@ def collide(x, v, m, fixed, material, body, prow, j, contact, linked, P, calibra
         e = 1.0
         if not always and linked[p]:
             r = math.sqrt(r2)
-            du = _potential(r, P, a, b, calibrated) - _potential(r0, P, a, b, calibrated)
+            du = pair_potential(r, P, a, b, calibrated) - pair_potential(r0, P, a, b, calibrated)
             un2 = ud * ud / r2                  # squared approach speed
             if du > 0.0:
                 e = math.sqrt(max(0.0, 1.0 - 2.0 * du / (mu * un2)))

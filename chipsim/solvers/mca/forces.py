@@ -122,6 +122,18 @@ def lj_energy(r, alpha, sigma):
 
 
 @njit(cache=True, nogil=True, inline="always")
+def pair_potential(r, P, a, b, calibrated):
+    """Central pair potential at ``r`` [J] relative to its minimum, mean of both directions:
+    ``k_n (r - r0)^2 / 2`` (calibrated) or :func:`lj_energy` (seed eq. 3.57 integrated)."""
+    if calibrated:
+        ha = r - P[SIGMA, a, b]
+        hb = r - P[SIGMA, b, a]
+        return 0.25 * (P[KN, a, b] * ha * ha + P[KN, b, a] * hb * hb)
+    return 0.5 * (lj_energy(r, P[ALPHA, a, b], P[SIGMA, a, b])
+                  + lj_energy(r, P[ALPHA, b, a], P[SIGMA, b, a]))
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _vec(a, i, d):
     if d == 3:
         return a[i, 0], a[i, 1], a[i, 2]
@@ -166,7 +178,7 @@ def sliding_velocity(x, v, omega, radius, i, j, d):
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _pair_row(i, x, v, omega, radius, material, inv_shear, start, j, linked, contact, gamma, P,
-              calibrated, dt, fpair, pgeo, want_geo):
+              calibrated, dt, fpair, pgeo, want_geo, formed):
     """Row ``i`` of :func:`pair_forces`; returns the links made or broken in it."""
     d = x.shape[1]
     changes = 0
@@ -218,6 +230,9 @@ def _pair_row(i, x, v, omega, radius, material, inv_shear, start, j, linked, con
         if now != was:
             changes += 1
             linked[p] = now
+            if now == 1:
+                # the energy the new link brings: its potential at r (the pair had none)
+                formed[i] += pair_potential(r, P, mi, mj, calibrated)
             if now == 0:
                 gamma[p, 0] = 0.0
                 gamma[p, 1] = 0.0
@@ -320,31 +335,34 @@ def _pair_row(i, x, v, omega, radius, material, inv_shear, start, j, linked, con
 
 @njit(cache=True, nogil=True, parallel=True, error_model="numpy")
 def pair_forces(x, v, omega, radius, material, inv_shear, start, j, linked, contact, gamma,
-                P, calibrated, dt, fpair, pgeo, want_geo):
+                P, calibrated, dt, fpair, pgeo, want_geo, formed):
     """Update link states and deformation angles, and write every pair's forces and torques.
 
     ``fpair[p] = (F_i, F_j, K_i, K_j)`` for pair ``p`` of row ``i`` with partner ``j[p]``;
     ``linked``, ``gamma`` are updated in place (eqs. 3.48-3.63), ``contact`` set to
     ``r < r0``; with ``want_geo`` contacted pairs also get ``pgeo[p] = (n, q_i, q_j, v_S)``
     (``(nnz, 8)``, for the dry friction pass). ``inv_shear: (nmat,)`` 1 / G [1/Pa] (inf for
-    G = 0); ``dt`` [s] the step over which ``v_S`` acts. Returns the number of links made or
-    broken. Parallel over rows; each writes only its own pairs.
+    G = 0); ``dt`` [s] the step over which ``v_S`` acts. ``formed: (n,)`` [J] gets, in row
+    ``i``, the potential energy each link made in the row brings (:func:`pair_potential` at the
+    distance where it forms: a link forms at ``r_min`` above the potential's minimum, eq. 3.48;
+    the energy balance of the blow-up detector counts it as energy put in). Returns the number
+    of links made or broken. Parallel over rows; each writes only its own pairs and row.
     """
     changes = 0
     for i in prange(start.shape[0] - 1):
         changes += _pair_row(i, x, v, omega, radius, material, inv_shear, start, j, linked,
-                             contact, gamma, P, calibrated, dt, fpair, pgeo, want_geo)
+                             contact, gamma, P, calibrated, dt, fpair, pgeo, want_geo, formed)
     return changes
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def pair_forces_serial(x, v, omega, radius, material, inv_shear, start, j, linked, contact,
-                       gamma, P, calibrated, dt, fpair, pgeo, want_geo):
+                       gamma, P, calibrated, dt, fpair, pgeo, want_geo, formed):
     """:func:`pair_forces` on one thread (small problems: no parallel start-up)."""
     changes = 0
     for i in range(start.shape[0] - 1):
         changes += _pair_row(i, x, v, omega, radius, material, inv_shear, start, j, linked,
-                             contact, gamma, P, calibrated, dt, fpair, pgeo, want_geo)
+                             contact, gamma, P, calibrated, dt, fpair, pgeo, want_geo, formed)
     return changes
 
 

@@ -268,6 +268,14 @@ class MCASolver(Solver):
             state.rigid[BODIES_KEY] = bodies
             state.rigid[FORCE_KEY] = force
         self.impulse = np.zeros((state.n, 3))
+        self.formed = np.zeros(state.n)
+
+    def energy_input(self, state) -> float:
+        """The energy the links made since ``init`` brought [J] (``Solver.energy_input``): a
+        link forms at ``r_min`` (eq. 3.48), where its pair potential is above the minimum, so
+        the total energy jumps by that potential (``formed``, summed per row by the pair
+        kernel, :func:`.forces.pair_forces`)."""
+        return float(self.formed.sum())
 
     def body_forces(self, state) -> dict[int, np.ndarray]:
         """Force [N] (3,) on every fully fixed body (tool, floor, obstacles) by state body index,
@@ -397,7 +405,7 @@ class MCASolver(Solver):
         return self._k["pairs"](state.x, state.v, state.extra["omega"], state.radius,
                                 state.material, self.inv_shear, t.start, t.j, f["linked"],
                                 f["contact"], f["gamma"], self.P, self.calibrated, dt,
-                                self.fpair, self.pgeo, self.friction)
+                                self.fpair, self.pgeo, self.friction, self.formed)
 
     def _friction(self, state) -> None:
         """Dry friction (eq. 3.64) added to ``a`` and the torques (``fpair`` is reused)."""
