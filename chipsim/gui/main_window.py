@@ -557,7 +557,7 @@ class MainWindow(QMainWindow):
         self.replay_slider.setValue(0)
         self.replay_slider.blockSignals(False)
         self.replay_bar.show()
-        self.plotter.load_run(info["source"])       # the run's own series, a cursor on it
+        self.plotter.load_run(info["source"], info["dim"])   # the run's own series, a cursor
         self.out_folder = Path(info["source"])
         self._add_recent(info["source"])
         self.setWindowTitle(f"ChipSim - replay {Path(info['source']).name} ("

@@ -1,7 +1,7 @@
 """Plotter panel (user guide 3.2: "show plotter"): time series drawn with QPainter.
 
 Three charts over simulated time, one snapshot per point:
-  - force on the tool [N] (|F|, F_x, F_y) when the solver reports it
+  - force on the tool [N] (|F|, F_x, F_y; 2D: per depth in N/mm) when the solver reports it
     (``Simulation.tool_force``, the solver's ``body_forces``): from the worker's ``series.csv``
     rows (every ``seriesIntervall`` steps, ``add_series``) once they come, else from the
     snapshots,
@@ -35,6 +35,9 @@ CHARTS = [
     ("energy [J]", [("kinetic", "#e0b03a"), ("elastic", "#5aa0e6")]),
     ("max speed [m/s]", [("max_speed", "#c77de8")]),
 ]
+#: the force chart's title in 2D (plane strain: the force per unit depth, N/m, shown in N/mm)
+FORCE_TITLE_2D = "force on the tool per depth [N/mm]"
+ENERGY_TITLE_2D = "energy per depth [J/m]"
 MAX_POINTS = 20000
 LABELS = {"force_abs": "|F|", "force_x": "Fx", "force_y": "Fy", "kinetic": "kinetic",
           "elastic": "elastic"}
@@ -68,6 +71,8 @@ class Plotter(QWidget):
         #: the tool force from the series rows: time, Fx, Fy [s, N]
         self.force_rows: dict[str, list[float]] = {"time": [], "force_x": [], "force_y": []}
         self._scene = None
+        #: the scene's dimension: 2D forces are per unit depth, drawn in N/mm
+        self.dim = 3
         self.update()
 
     @staticmethod
@@ -94,6 +99,7 @@ class Plotter(QWidget):
         else:
             self.clear()
         self._scene = scene
+        self.dim = int(snapshot.dim)
 
     def add_series(self, columns, rows) -> None:
         """Rows of the worker's ``Series`` recorder (the columns of ``series.csv``): the force
@@ -115,13 +121,14 @@ class Plotter(QWidget):
                 fr[k] = fr[k][::2]
         self.update()
 
-    def load_run(self, folder) -> bool:
+    def load_run(self, folder, dim: int = 3) -> bool:
         """The history of a finished run from its folder's files (replay): energies and the
-        tool force from ``series.csv``, else the tool force from ``rigid_forces.csv``. Returns
-        whether anything was read."""
+        tool force from ``series.csv``, else the tool force from ``rigid_forces.csv``; ``dim``
+        the scene's dimension. Returns whether anything was read."""
         import csv
         from pathlib import Path
         self.clear()
+        self.dim = int(dim) or 3
         folder = Path(folder)
 
         def read(name):
@@ -178,6 +185,7 @@ class Plotter(QWidget):
             self._truncate(s, snapshot.time, keep_equal=False)
         if self._scene is None:
             self._scene = (snapshot.n, tuple(snapshot.material_names), snapshot.dim)
+            self.dim = int(snapshot.dim)
         s["time"].append(snapshot.time)
         f = snapshot.tool_force
         self.has_force = self.has_force or f is not None
@@ -221,6 +229,12 @@ class Plotter(QWidget):
                 series = {"force_x": fr["force_x"], "force_y": fr["force_y"],
                           "force_abs": list(np.hypot(fr["force_x"], fr["force_y"]))}
                 tt = np.asarray(fr["time"])
+            if k == 0 and self.dim == 2:                 # plane strain: per depth, in N/mm
+                title = FORCE_TITLE_2D
+                series = {name: 1e-3 * np.asarray(series[name], np.float64)
+                          for name, _c in lines}
+            elif k == 1 and self.dim == 2:
+                title = ENERGY_TITLE_2D
             self._chart(p, rect, title, tt, lines, available=(k != 0 or self.has_force),
                         series=series)
         p.end()
@@ -245,6 +259,11 @@ class Plotter(QWidget):
             return
         ys = [np.asarray(series[name], np.float64) for name, _c in lines]
         finite = np.concatenate([y[np.isfinite(y)] for y in ys] or [np.zeros(1)])
+        if finite.size == 0:                            # e.g. a replayed run's files lack it
+            p.setPen(QColor(150, 150, 150))
+            p.drawText(rect, int(Qt.AlignmentFlag.AlignCenter | Qt.TextFlag.TextWordWrap),
+                       "not recorded")
+            return
         lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
         if hi <= lo:
             lo, hi = lo - 0.5 * (abs(lo) or 1.0), hi + 0.5 * (abs(hi) or 1.0)
