@@ -593,11 +593,15 @@ class MainWindow(QMainWindow):
             self.count_label.setText(f"{snapshot.n:,} particles")
         else:
             from PySide6.QtGui import QPixmap
-            pix = QPixmap(str(entry.frame))
-            size = self.view_stack.size()
-            self.frame_label.setPixmap(pix.scaled(
-                size, Qt.AspectRatioMode.KeepAspectRatio,
-                Qt.TransformationMode.SmoothTransformation))
+            pix = QPixmap(str(entry.frame)) if entry.frame is not None else QPixmap()
+            if pix.isNull():                   # a damaged state without a frame
+                self.frame_label.setPixmap(QPixmap())
+                self.frame_label.setText(f"step {entry.step:,}: nothing to show (the file "
+                                         "could not be read)")
+            else:
+                self.frame_label.setPixmap(pix.scaled(
+                    self.view_stack.size(), Qt.AspectRatioMode.KeepAspectRatio,
+                    Qt.TransformationMode.SmoothTransformation))
             self.view_stack.setCurrentWidget(self.frame_label)
             self.count_label.setText("frame (picture)")
         self.time_label.setText(f"t = {entry.time:.6g} s" if entry.time is not None else "t = ?")

@@ -122,3 +122,29 @@ def test_chipsim_gui_opens_an_output_folder(run_folder, tmp_path):
                         str(shot)], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert r.returncode == 2 and "no state files" in r.stderr and len(
         r.stderr.strip().splitlines()) == 1
+
+
+def test_a_damaged_state_file_is_an_error_and_the_replay_goes_on(qtbot, window, run_folder,
+                                                                 tmp_path):
+    import shutil
+    folder = tmp_path / "run"
+    shutil.copytree(run_folder, folder)
+    bad = folder / "state_00000030.h5"
+    data = bad.read_bytes()
+    bad.write_bytes(data[: len(data) // 2])             # cut short: not readable
+    with qtbot.waitSignal(window.replay_shown, timeout=60000):
+        window.open_project(folder)
+    assert [e.step for e in window.replay_index.entries] == [0, 10, 20, 40]
+    index = window.replay_index
+    # a header that reads but arrays that do not: the dialog says so, the slider goes on
+    bad2 = folder / "state_00000020.h5"
+    good = bad2.read_bytes()
+    bad2.write_bytes(good[:-4096])
+    with qtbot.waitSignal(window.error_shown, timeout=30000) as blocker:
+        window.replay_slider.setValue(2)
+    assert "state_00000020.h5" in blocker.args[1]
+    qtbot.waitUntil(lambda: window.replay_position == 2, timeout=10000)
+    assert window.view_stack.currentWidget() is window.frame_label     # its frame instead
+    show(qtbot, window, 3)
+    assert window.snapshot.step == 40 and index is window.replay_index
+
