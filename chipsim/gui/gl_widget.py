@@ -8,7 +8,8 @@ GL 2.1 + GLSL 1.20, else the GL 1.4 one; seed 6.1.1) and can be switched at run 
 
 Mouse: left drag orbits (free camera: looks around; 2D scenes stay face-on and pan instead),
 right or middle drag pans, the wheel zooms. Camera presets (``set_preset``: fit all, front,
-side, top, cutting zone) refit the view; Home refits with the current one.
+side, top, cutting zone, follow tool: the cutting zone moving with the tool) refit the view;
+Home refits with the current one.
 Keys: W/S or Up/Down forward/back, A/D or Left/Right sideways, Q/E down/up, Home resets the view.
 
 Probe: with no button down, the particle under the pointer is looked up
@@ -97,7 +98,16 @@ class GLView(QOpenGLWidget):
     # --- data ---------------------------------------------------------------------------------
 
     def set_snapshot(self, snapshot, refit: bool = False) -> None:
+        old = self.snapshot
         self.snapshot = snapshot
+        if (not refit and self.camera is not None and old is not None
+                and self.current_preset() == "follow tool"):
+            # the view moves with the tool (its surface's offset, or its particles' mean)
+            from chipsim.render.scene import tool_position
+            a, b = tool_position(old), tool_position(snapshot)
+            if a is not None and b is not None:
+                self.camera.target = self.camera.target + (b - a)
+                self.camera.position = self.camera.position + (b - a)
         if refit or self.camera is None:
             self.camera = preset_camera(snapshot, self.current_preset(), self._aspect())
         self._rebuild = True

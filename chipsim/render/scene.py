@@ -125,6 +125,9 @@ PRESETS = {
     # 3D: a little from the right and above, so the view does not look straight along the
     # lattice (where the tunnels between buried particles show, see hidden_inside); 2D: face-on
     "cutting zone": (0.15, 0.10),
+    # the cutting zone's view, its target moving with the tool from snapshot to snapshot
+    # (chipsim.gui.gl_widget: tool_position)
+    "follow tool": (0.15, 0.10),
 }
 
 
@@ -178,8 +181,21 @@ def available_presets(snapshot) -> list[str]:
     """The camera presets that make sense for ``snapshot`` (2D: drawn face-on only)."""
     names = ["fit all", "front"] if snapshot.dim == 2 else ["fit all", "front", "side", "top"]
     if cutting_zone(snapshot) is not None:
-        names.append("cutting zone")
+        names += ["cutting zone", "follow tool"]
     return names
+
+
+def tool_position(snapshot):
+    """(3,) [m]: where the tool is, for a camera that follows it: the offset of its rigid
+    surface, else the mean of its particles; None without a tool."""
+    for surf in snapshot.surfaces:
+        if surf.role == "tool":
+            return np.asarray(surf.offset, np.float64).copy()
+    parts = cutting_parts(snapshot)
+    if parts is None:
+        return None
+    p = snapshot.positions3()[parts[1]]
+    return np.array([p[:, k].mean() for k in range(3)])
 
 
 def initial_preset(snapshot) -> str:
@@ -198,7 +214,7 @@ def preset_camera(snapshot, preset: str, aspect: float = 1.0):
     if snapshot.dim == 2:
         yaw, pitch = 0.0, 0.0
     scene = snapshot.bounds()
-    box = cutting_zone(snapshot) if preset == "cutting zone" else None
+    box = cutting_zone(snapshot) if preset in ("cutting zone", "follow tool") else None
     lo, hi = box if box is not None else scene
     cam = Camera()
     cam.frame(lo, hi, aspect, yaw, pitch, scene=scene)

@@ -4,7 +4,7 @@ frames the workpiece; front, side, top and fit all refit the view; 2D scenes sta
 from __future__ import annotations
 
 import numpy as np
-from gui_helpers import ROOT, fraction_of, image_array, project, wait_loaded
+from gui_helpers import ROOT, fraction_of, image_array, project, run_steps, wait_loaded
 from PySide6.QtCore import QPoint, Qt
 
 from chipsim.render import colormap as cm
@@ -23,7 +23,7 @@ def workpiece_columns(img, band):
 def test_cutting_scene_opens_on_the_cutting_zone_framing_the_workpiece(qtbot, window):
     wait_loaded(qtbot, window, MCA_CUTTING, timeout=120000)
     items = [window.view_box.itemText(i) for i in range(window.view_box.count())]
-    assert items == ["fit all", "front", "side", "top", "cutting zone"]
+    assert items == ["fit all", "front", "side", "top", "cutting zone", "follow tool"]
     assert window.view_box.currentText() == "cutting zone"
     window.flat.setChecked(True)
     cam = window.view.camera
@@ -63,7 +63,7 @@ def test_cutting_scene_opens_on_the_cutting_zone_framing_the_workpiece(qtbot, wi
 def test_2d_cutting_scene_is_face_on_and_not_orbitable(qtbot, window):
     wait_loaded(qtbot, window, AISI, timeout=120000)
     assert [window.view_box.itemText(i) for i in range(window.view_box.count())] == \
-        ["fit all", "front", "cutting zone"]
+        ["fit all", "front", "cutting zone", "follow tool"]
     assert window.view_box.currentText() == "cutting zone"
     view = window.view
     cam = view.camera
@@ -77,3 +77,16 @@ def test_2d_cutting_scene_is_face_on_and_not_orbitable(qtbot, window):
     window.set_view("cutting zone")
     img = image_array(view.grab_image())
     assert workpiece_columns(img, slice(80, H - 60)) > 0.65
+
+    # follow tool: the cutting zone's view, moving with the tool's surface
+    window.set_view("follow tool")
+    assert window.view_box.currentText() == "follow tool"
+    t0, off0 = view.camera.target.copy(), window.snapshot.surfaces[0].offset.copy()
+    snap = run_steps(qtbot, window, 30)
+    moved = snap.surfaces[0].offset - off0
+    assert moved[0] < 0                                        # the tool cuts along -x
+    np.testing.assert_allclose(view.camera.target - t0, moved, rtol=1e-9, atol=1e-18)
+    window.set_view("cutting zone")                            # a fixed view stays put
+    t1 = view.camera.target.copy()
+    run_steps(qtbot, window, 5)
+    np.testing.assert_array_equal(view.camera.target, t1)
