@@ -464,8 +464,9 @@ class SPHSolver(Solver):
                 self.notes.append(f"fluid '{m.name}': sound speed c0 = {c_scene:.4g} m/s "
                                   f"chosen from the scene: {FL.MACH_FACTOR:g} x the largest "
                                   f"expected speed ({why}; density varies by about 1 %)")
-            elif self.spec["sphSoundSpeed"] > c_scene and \
+            elif self.spec["sphSoundSpeed"] > 2.0 * c_scene and \
                     self.spec["artificialViscositySpeed"] is None:
+                # (a note only when c0 is well above the scene's: twice or more)
                 self.notes.append(f"fluid '{m.name}': sphSoundSpeed = "
                                   f"{self.spec['sphSoundSpeed']:g} m/s is above the "
                                   f"{c_scene:.4g} m/s the scene needs ({FL.MACH_FACTOR:g} x "
