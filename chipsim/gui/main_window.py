@@ -378,6 +378,7 @@ class MainWindow(QMainWindow):
         bar = self.replay_bar = self.addToolBar("replay")
         bar.setObjectName("replay-toolbar")
         bar.setMovable(False)
+        bar.toggleViewAction().setVisible(False)     # shown by a replay only
         self.addToolBar(Qt.ToolBarArea.BottomToolBarArea, bar)
 
         def button(text, tip, slot):
