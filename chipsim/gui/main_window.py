@@ -436,6 +436,7 @@ class MainWindow(QMainWindow):
             lab.setMinimumWidth(90)
             bar.addPermanentWidget(lab)
         self._progress_marks: list[tuple[float, float]] = []
+        self._progress_started = False
 
     # --- commands -----------------------------------------------------------------------------
 
@@ -857,15 +858,23 @@ class MainWindow(QMainWindow):
         marks = self._progress_marks
         if not self._running or (marks and t < marks[-1][1]):
             marks.clear()
+            self._progress_started = False
         if self._running:
-            marks.append((now, t))
+            if not self._progress_started:
+                # the first snapshot after Start: the interval from it to the next holds the
+                # start-up (the first batches and paints, slower than the run): measure from
+                # the second one
+                self._progress_started = True
+            else:
+                marks.append((now, t))
             while len(marks) > 2 and now - marks[0][0] > self.ETA_WINDOW_S:
                 marks.pop(0)
         self.eta_label.setText(self.eta_text(t, end))
 
     def eta_text(self, t: float, end: float) -> str:
-        """'ETA 3 min 20 s' (time left to maxSimulationTime at the recent speed), 'done' at
-        the end, '' when not running or not yet measurable."""
+        """'ETA 3 min 20 s' (time left to maxSimulationTime at the speed since the second
+        snapshot after Start, over the last ``ETA_WINDOW_S``), 'done' at the end, '' when not
+        running or not yet measurable."""
         if t >= end * (1.0 - 1e-9):
             return "done"
         marks = self._progress_marks
