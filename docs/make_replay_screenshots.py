@@ -9,7 +9,9 @@ about three minutes on two cores). Then the real main window replays that folder
 (``chipsim gui out/readme_cut``): the whole window at the last state coloured by temperature
 with the plotter (the run's tool force and energies, a cursor at the state's time), and the
 view alone at an earlier state in the legacy GL 1.4 renderer. The tool is the solver's
-implicit rigid surface, drawn as its outline polygon.
+implicit rigid surface, drawn as its outline polygon. Where ``benchmarks/cutting.py slice``
+has left its 3D slice (four particles thick between two mirror planes), its last state too:
+the tool as a shaded surface, the back mirror plane translucent behind the material.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 DOCS = ROOT / "docs"
 RUN = ROOT / "out" / "readme_cut"
+#: the 3D slice of ``benchmarks/cutting.py`` (case 'slice'): tool and mirror planes in 3D
+SLICE = ROOT / "benchmarks" / "out" / "cutting_slice" / "runs" / "slice_3d"
 
 
 def make_run() -> None:
@@ -95,9 +99,23 @@ def main() -> int:
     win.set_renderer("legacy")
     win.save_screenshot(DOCS / "gui_replay_legacy.png")
     print(f"legacy: step {win.snapshot.step}")
+    names = ["gui_replay.png", "gui_replay_legacy.png"]
+    win.set_renderer("modern")
+    if list(SLICE.glob("state_*.h5")):            # benchmarks/cutting.py slice, when made
+        shown.clear()
+        win.open_project(SLICE)
+        wait(app, lambda: bool(shown))
+        win.set_attribute("temperature")
+        win.set_view("fit all")
+        win.view.camera.yaw, win.view.camera.pitch = -0.65, 0.30     # from the chip side
+        win.view.camera.zoom(3)
+        for _ in range(20):
+            app.processEvents()
+        win.save_screenshot(DOCS / "gui_rigid_3d.png")
+        names.append("gui_rigid_3d.png")
     win.close()
     (DOCS / ".screenshots.ini").unlink(missing_ok=True)
-    for name in ("gui_replay.png", "gui_replay_legacy.png"):
+    for name in names:
         print(f"wrote docs/{name}")
     return 0
 
