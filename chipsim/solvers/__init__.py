@@ -1,0 +1,96 @@
+"""Solvers: the physics of a run, behind one contract (``SolverContract``).
+
+``chipsim.simulation.Simulation`` owns the ``State`` and one solver and calls only the methods
+of ``SolverContract``, in this order (kick-drift-kick leapfrog, Verlet 1967; ``base.py``):
+
+    solver.init(state, spec, resume)      once: from the scene's arrays and the project
+    solver.pre_step(state)                (construction: a first force evaluation)
+    solver.step(state)
+    every step:
+        solver.kick(state, dt / 2)        v += a dt/2 (free particles)
+        solver.drift(state, dt)           x += v dt (fixed particles move as prescribed)
+        solver.pre_step(state)            neighbours, links
+        solver.step(state)                forces -> state.a (and what the body forces read)
+        solver.kick(state, dt / 2)
+        solver.post_step(state)           fracture, pair state
+        dt = solver.stable_dt(state)      (timeStepMode "auto"; a fixed step is checked)
+
+and, between steps, ``energy(state)`` (series, the blow-up detector), ``body_forces(state)``
+(the force on every fixed or rigid body: ``series.csv``, sweeps, the GUI plotter, the
+detector's work), ``energy_input(state)`` (energy the model itself puts in), ``notes`` (what the
+solver skips, for the run log) and ``surfaces`` (implicit rigid surfaces, or None). Everything
+a solver keeps between steps that a resumed run needs lives in ``state.extra``, ``state.pairs``
+or ``state.rigid``, so that save -> load -> continue is bit-identical.
+
+Adding a solver is one module and one registry line:
+
+1. ``chipsim/solvers/<name>.py`` with a class that derives from ``base.Solver`` (leapfrog,
+   gravity, fixed particles, the acoustic time step and the kinetic and gravitational energy
+   come with it) and overrides what its physics changes: ``step`` (forces into ``state.a``),
+   ``energy``, ``body_forces``, ``stable_dt``, and ``init`` for its own state;
+2. one entry in ``chipsim/solvers/registry.py``: ``SOLVERS["NAME"] = NameSolver``.
+
+It then runs with ``Simulation.from_file(path, solver="NAME")`` (or for every project whose
+``sceneType`` method is ``NAME``), through every front end and recorder, and a state file it
+wrote resumes with it. ``tests/unit/tiny_solver.py`` is such a module, and
+``tests/unit/test_solver_contract.py`` registers and runs it. A method or solver name without a
+registered solver is an error (``registry.solver_for``), not a silent fallback.
+
+The numba kernels follow ``DESIGN.md``: module-level ``@njit(cache=True)`` functions over plain
+arrays, each thread writing only its own particle, no Python objects in the step loop.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+if TYPE_CHECKING:                                   # annotations only: no import cycle
+    import numpy as np
+
+    from chipsim.project import ProjectSpec
+    from chipsim.state import State
+
+
+@runtime_checkable
+class SolverContract(Protocol):
+    """What ``Simulation`` needs of a solver (module docstring). ``base.Solver`` implements it
+    all; ``isinstance(solver, SolverContract)`` checks that the methods are there."""
+
+    #: registry-independent display name ("SPH", "MCA", ...)
+    name: str
+    #: what the solver skips or assumes, for the run log (filled by ``init``)
+    notes: list[str]
+    #: the scene's implicit rigid surfaces (``contact.RigidSurfaces``), or None
+    surfaces: object | None
+
+    def init(self, state: State, spec: ProjectSpec, resume: bool = False) -> None:
+        """Set up from the scene's state and the validated project; ``resume``: the state
+        comes from a state file (keep its pair state, do not re-derive it)."""
+
+    def kick(self, state: State, dt_half: float) -> None:
+        """``v += a dt/2`` for the free particles [m/s]."""
+
+    def drift(self, state: State, dt: float) -> None:
+        """``x += v dt`` [m]; fixed particles move with their prescribed velocity."""
+
+    def pre_step(self, state: State) -> None:
+        """Neighbour lists, links: what the force evaluation needs at the new positions."""
+
+    def step(self, state: State) -> None:
+        """The force evaluation: accelerations into ``state.a`` [m/s^2]."""
+
+    def post_step(self, state: State) -> None:
+        """Fracture, pair state: what changes after the second kick."""
+
+    def stable_dt(self, state: State) -> float:
+        """Largest stable step for the current state [s] (inf when nothing limits it)."""
+
+    def energy(self, state: State) -> dict[str, float]:
+        """Energies [J] by component, with ``total``."""
+
+    def body_forces(self, state: State) -> dict[int, np.ndarray]:
+        """``{state body index: (3,) force [N]}`` on every fixed or rigid body the solver
+        accounts for, from the last force evaluation (2D: per metre of depth)."""
+
+    def energy_input(self, state: State) -> float:
+        """Energy [J] the model itself put in since ``init``, outside the forces' work."""

@@ -1,4 +1,8 @@
-"""Solvers by name: ``SOLVERS[spec.method]`` ("SPH", "MCA"), plus "gravity" (no interaction)."""
+"""Solvers by name: ``SOLVERS[spec.method]`` ("SPH", "MCA"), plus "gravity" (no interaction).
+
+A new solver is one module and one line here (``chipsim.solvers``' docstring). A method or a
+solver name without an entry is an error.
+"""
 
 from __future__ import annotations
 
@@ -11,8 +15,9 @@ SOLVERS = {"gravity": GravitySolver, "SPH": SPHSolver, "MCA": MCASolver}
 
 
 def solver_for(spec, name: str | None = None):
-    """(registry name, solver class, note) for a spec: the solver ``name`` if given, else the
-    one of the spec's method; a method without a solver falls back to gravity only."""
+    """(registry name, solver class, note) for a spec: the solver ``name`` if given (a registry
+    key or a class's ``name``), else the one of the spec's method (``sceneType`` before the
+    ``_``). Raises ChipSimError for a name or method that has no solver."""
     if name is not None:
         for key, cls in SOLVERS.items():
             if name in (key, cls.name):
@@ -20,6 +25,7 @@ def solver_for(spec, name: str | None = None):
         raise ChipSimError(f"unknown solver '{name}'; known: {', '.join(SOLVERS)}")
     cls = SOLVERS.get(spec.method)
     if cls is None:
-        return "gravity", GravitySolver, (f"the {spec.method} solver is not implemented yet: "
-                                          "the run integrates gravity only")
+        where = f"{spec.source}: " if getattr(spec, "source", None) else ""
+        raise ChipSimError(f"{where}sceneType: no solver for the method '{spec.method}' of "
+                           f"{spec.scene_type}; solvers: {', '.join(SOLVERS)}")
     return spec.method, cls, ""

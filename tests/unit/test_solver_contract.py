@@ -1,0 +1,68 @@
+"""The solver contract (``chipsim.solvers.SolverContract``): every registered solver keeps it;
+a newcomer's solver (``tiny_solver.py``: one module) runs after one registry line, through the
+run pipeline and a state file; a method or name without a solver is an error."""
+
+import math
+
+import numpy as np
+import pytest
+from tiny_solver import OMEGA, TinySolver
+
+from chipsim.errors import ChipSimError
+from chipsim.recorders import standard
+from chipsim.simulation import Simulation
+from chipsim.solvers import SolverContract
+from chipsim.solvers.registry import SOLVERS
+
+V0 = 0.5          # initial speed of the block [m/s]
+
+BLOCK = {"sceneType": "MCA_BLOCK", "dimension": 2, "blockDimensions": [0.004, 0.004, 0.004],
+         "blockPosition": [0.0, 0.01, 0.0], "floorMaterial": "None", "courantNumber": 0.02,
+         "useFixedVelocity": True, "fixedVelocity": [V0, 0.0, 0.0],
+         "sampleDistanceTable": [{"material": "Steel", "value": 0.001}],
+         "gravityTable": [{"material": "Steel", "value": 0.0}]}
+
+
+@pytest.fixture
+def tiny(monkeypatch):
+    """The one registry line a newcomer adds to chipsim/solvers/registry.py."""
+    monkeypatch.setitem(SOLVERS, "TINY", TinySolver)
+
+
+def test_every_registered_solver_keeps_the_contract(tiny):
+    for key in ("gravity", "MCA", "TINY"):
+        sim = Simulation.from_dict(BLOCK, solver=key)
+        assert isinstance(sim.solver, SolverContract), key
+    sph = dict(BLOCK, sceneType="SPH_BLOCK", smoothingLength=0.0013)
+    assert isinstance(Simulation.from_dict(sph).solver, SolverContract)
+
+
+def test_a_new_solver_is_one_module_and_one_registry_line(tiny, tmp_path):
+    sim = Simulation.from_dict(BLOCK, solver="TINY")
+    assert sim.solver_name == "TINY" and any("anchored springs" in n for n in sim.notes)
+    period = 2.0 * math.pi / OMEGA
+    st = sim.state
+    e0 = sim.energy()["total"]
+    sim.run(until=1.25 * period, recorders=standard(sim, tmp_path, save_every=0))
+    # a quarter period past one: the block is at its largest displacement V0 / omega, at rest
+    u = st.x[:, 0] - st.x0[:, 0]
+    np.testing.assert_allclose(u, V0 / OMEGA, rtol=1e-2)
+    assert abs(sim.energy()["total"] / e0 - 1.0) < 1e-3
+    header = (tmp_path / "series.csv").read_text().splitlines()[0].split(",")
+    assert "energy_elastic" in header and "energy_total" in header
+    # a state file resumes with the same solver, bit-identically
+    path = sim.save(tmp_path / "state.h5")
+    resumed = Simulation.load(path)
+    assert isinstance(resumed.solver, TinySolver)
+    sim.step(37)
+    resumed.step(37)
+    np.testing.assert_array_equal(resumed.state.x, sim.state.x)
+    np.testing.assert_array_equal(resumed.state.v, sim.state.v)
+
+
+def test_a_method_or_name_without_a_solver_is_an_error(monkeypatch):
+    with pytest.raises(ChipSimError, match="unknown solver 'nope'"):
+        Simulation.from_dict(BLOCK, solver="nope")
+    monkeypatch.delitem(SOLVERS, "MCA")
+    with pytest.raises(ChipSimError, match="no solver for the method 'MCA' of MCA_BLOCK"):
+        Simulation.from_dict(BLOCK)
