@@ -55,6 +55,7 @@ from PySide6.QtWidgets import (
 )
 
 from chipsim.gui.gl_widget import GLView
+from chipsim.gui.parameter_panel import ParameterPanel
 from chipsim.gui.plotter import Plotter
 from chipsim.gui.worker import WorkerThread
 from chipsim.render import colormap as cm
@@ -85,6 +86,7 @@ class MainWindow(QMainWindow):
     _cmd_frame_every = Signal(int)
     _cmd_replay_open = Signal(str)
     _cmd_replay_show = Signal(int)
+    _cmd_apply = Signal(object, str)
 
     project_loaded = Signal(object)
     snapshot_shown = Signal(object)
@@ -141,6 +143,7 @@ class MainWindow(QMainWindow):
         self._replay_timer.timeout.connect(self._replay_tick)
         self._build_actions()
         self._build_controls()
+        self._build_parameters()
         self._build_replay_bar()
         self._build_status()
 
@@ -156,6 +159,7 @@ class MainWindow(QMainWindow):
         self._cmd_frame_every.connect(w.set_frame_every)
         self._cmd_replay_open.connect(w.open_replay)
         self._cmd_replay_show.connect(w.replay_show)
+        self._cmd_apply.connect(w.apply_project)
         w.replay_opened.connect(self._on_replay_opened)
         w.replay_frame.connect(self._on_replay_frame)
         w.loaded.connect(self._on_loaded)
@@ -216,7 +220,7 @@ class MainWindow(QMainWindow):
         menu.addAction(self.act_plot_csv)
         menu.addSeparator()
         menu.addAction(self.act_quit)
-        sim_menu = self.menuBar().addMenu("&Simulation")
+        sim_menu = self.sim_menu = self.menuBar().addMenu("&Simulation")
         sim_menu.addAction(self.act_start)
         sim_menu.addAction(self.act_step)
         bar = self.addToolBar("main")
@@ -371,6 +375,38 @@ class MainWindow(QMainWindow):
         dock.setFeatures(QDockWidget.DockWidgetFeature.DockWidgetMovable)
         dock.setWidget(outer)
         self.addDockWidget(Qt.DockWidgetArea.LeftDockWidgetArea, dock)
+
+    def _build_parameters(self) -> None:
+        """The parameter panel (``chipsim.gui.parameter_panel``) in a dock on the right,
+        hidden until Simulation > Parameters (Ctrl+P) shows it."""
+        self.parameters = ParameterPanel()
+        self.parameters.apply_requested.connect(self.apply_parameters)
+        self.parameters.saved.connect(
+            lambda path: self.statusBar().showMessage(f"project saved as {path}", 8000))
+        self._apply_pending = None
+        dock = self.parameters_dock = QDockWidget("Parameters", self)
+        dock.setObjectName("parameters")
+        dock.setWidget(self.parameters)
+        self.addDockWidget(Qt.DockWidgetArea.RightDockWidgetArea, dock)
+        act = dock.toggleViewAction()
+        act.setText("&Parameters")
+        act.setShortcut(QKeySequence("Ctrl+P"))
+        act.setToolTip("the project's keys: edit, Apply (rebuild the scene), Save as")
+        self.act_parameters = act
+        self.sim_menu.addSeparator()
+        self.sim_menu.addAction(act)
+        dock.hide()
+
+    def show_parameters(self, on: bool = True) -> None:
+        self.parameters_dock.setVisible(on)
+
+    def apply_parameters(self, data: dict) -> None:
+        """Rebuild the scene from the parameter panel's edited project (as Reset does)."""
+        self.stop()
+        self._close_frames()
+        self._apply_pending = data
+        self.statusBar().showMessage("rebuilding the scene with the edited parameters")
+        self._cmd_apply.emit(data, self.parameters.path or "")
 
     def _build_replay_bar(self) -> None:
         """Replay controls under the view: first, play backwards, step back, pause, step on,
@@ -549,6 +585,7 @@ class MainWindow(QMainWindow):
     def _on_replay_opened(self, info, index) -> None:
         self.info = None                         # nothing to run: Start and Step are off
         self._update_enabled()
+        self.parameters.set_project(None)
         self.replay_index = index
         self.replay_position = -1
         self._replay_pending = False
@@ -777,6 +814,13 @@ class MainWindow(QMainWindow):
                             f"solver {info['solver']})")
         if info["kind"] == "project":
             self.view.preset = None             # each scene opens with its own view
+            if info.get("edited") and self._apply_pending is not None:
+                self.parameters.applied(info.get("project") or self._apply_pending)
+            elif not info.get("edited") or info.get("project") != self.parameters.base:
+                self.parameters.set_project(info.get("project"), info["source"] or None)
+        else:
+            self.parameters.set_project(None)
+        self._apply_pending = None
         self._show(snapshot, refit=True)
         self._refresh_views()
         self._set_attributes(snapshot)
@@ -918,6 +962,9 @@ class MainWindow(QMainWindow):
     def show_error(self, title: str, message: str) -> None:
         """Show an error in a (non-blocking) dialog; the window stays usable."""
         self.errors.append((title, message))
+        if self._apply_pending is not None and title == "Cannot open the project":
+            self._apply_pending = None
+            self.parameters.apply_failed(message)
         if self.interactive_errors:
             box = QMessageBox(QMessageBox.Icon.Critical, title, message,
                               QMessageBox.StandardButton.Ok, self)

@@ -67,6 +67,8 @@ class SimulationWorker(QObject):
         super().__init__()
         self.sim = None
         self.source = None
+        self.source_name = None
+        self.project_data = None
         #: the state file of the last Load state (None after a project was opened)
         self.state_path = None
         self.batch_seconds = float(batch_seconds)
@@ -107,15 +109,21 @@ class SimulationWorker(QObject):
     # --- commands (queued slots) --------------------------------------------------------------
 
     @Slot(object)
-    def load_project(self, source) -> None:
-        """Build a Simulation from a project file path (or a project dict)."""
+    def load_project(self, source, name: str | None = None) -> None:
+        """Build a Simulation from a project file path (or a project dict; ``name``: the file
+        it stands for, named in errors and in the ``loaded`` info)."""
+        import copy
+
+        from chipsim.json_file import read_json
         from chipsim.simulation import Simulation
         self._halt()
         try:
             if isinstance(source, dict):
-                sim = Simulation.from_dict(source, source="(project dict)")
+                sim = Simulation.from_dict(source, source=name or "(project dict)")
+                data = copy.deepcopy(source)
             else:
                 sim = Simulation.from_file(source)
+                data = read_json(source)
         except ChipSimError as err:
             self.failed.emit("Cannot open the project", str(err))
             return
@@ -124,9 +132,17 @@ class SimulationWorker(QObject):
                              f"{source}: {type(err).__name__}: {err}\n\n{traceback.format_exc()}")
             return
         self.sim, self.source, self.state_path = sim, source, None
+        self.source_name = name if isinstance(source, dict) else None
+        self.project_data = data
         self.replay = None
         self._attach_recorders()
         self._announce("project")
+
+    @Slot(object, str)
+    def apply_project(self, data: dict, name: str) -> None:
+        """The parameter panel's Apply: rebuild the scene from an edited project dict that
+        stands for the file ``name`` ("" for none); Reset then rebuilds the edited project."""
+        self.load_project(data, name or None)
 
     @Slot(str)
     def load_state(self, path: str) -> None:
@@ -156,7 +172,7 @@ class SimulationWorker(QObject):
                 return
             self.failed.emit("Nothing to reset", "open a project first")
             return
-        self.load_project(self.source)
+        self.load_project(self.source, getattr(self, "source_name", None))
 
     @Slot(str)
     def save_state(self, path: str) -> None:
@@ -304,8 +320,12 @@ class SimulationWorker(QObject):
         if kind == "state":
             path = self.state_path
         else:
-            path = self.source if not isinstance(self.source, dict) else ""
+            path = self.source if not isinstance(self.source, dict) else \
+                (getattr(self, "source_name", None) or "")
         info = {"kind": kind, "source": str(path or ""),
+                # the project as its file or dict gives it (the parameter panel's base)
+                "project": (self.project_data if kind == "project" else None),
+                "edited": kind == "project" and isinstance(self.source, dict),
                 "particles": sim.state.n, "solver": sim.solver.name, "method": sim.spec.method,
                 "dim": sim.spec.dim, "notes": list(sim.notes), "dt": sim.dt,
                 "end_time": float(sim.spec["maxSimulationTime"] or 0.0)}
