@@ -362,6 +362,15 @@ class Simulation:
             vb = st.v[mine].mean(axis=0)
             self._movers[int(b)] = np.pad(vb, (0, 3 - vb.size))
 
+    @property
+    def energy_put_in(self) -> float:
+        """``W + E_in`` [J] since the detector's baseline (module docstring): the work of the
+        moving fixed bodies and the model's own input; 0 before the baseline and where the
+        work is unknown."""
+        if self._energy0 is None or not math.isfinite(self._energy0):
+            return 0.0
+        return self._work + (self.solver.energy_input(self.state) - self._input0)
+
     def _add_work(self, dt: float) -> None:
         """``W += sum_b |F_b . v_b| dt`` over the moving fixed bodies after a step (the force
         of the step's force evaluation); a body whose force is not reported turns the energy
@@ -390,7 +399,7 @@ class Simulation:
             return
         e = self.solver.energy(st)
         total = float(e.get("total", math.nan))
-        put_in = self._work + (self.solver.energy_input(st) - self._input0)
+        put_in = self.energy_put_in
         allowed = self._energy_scale + put_in
         growth = (total - self._energy0) / allowed
         self.energy_growth = growth

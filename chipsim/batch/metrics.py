@@ -9,22 +9,26 @@ with the rest of ``series.csv`` (``chipsim.recorders.series``); ``tool_force_sou
 "not reported by this solver" where the solver does not account for the tool (then the values
 are None, never a made-up zero). Scenes without a tool report none.
 
-Stability. A run is unstable when a position becomes non-finite (``SimulationError`` from the
-step loop) or its total energy grows beyond ``limit`` times its energy scale:
+Stability. A run is unstable when the blow-up detector of ``chipsim.simulation`` stops it
+(``BlowUpError``: a non-finite position, a particle moving several diameters per step, or
+energy growth nothing paid for beyond 10 times the scale) or when its total energy grows beyond
+the sweep's ``limit`` (``energyGrowthLimit``) times its energy scale plus the energy put in:
 
-    (E(t) - E(0)) / E_s > limit,      E_s = sum_c |E_c(0)| + M (g H + v_ref^2 / 2)
+    (E(t) - E(0)) / (E_s + W(t) + E_in(t)) > limit,   E_s = sum_c |E_c(0)| + M (g H + v_ref^2 / 2)
 
 with ``E_c(0)`` the initial energy components (kinetic, gravitational, elastic, ...; the
 solver's ``energy``), ``M`` the free mass [kg], ``g`` the largest gravity of a material
 [m/s^2], ``H`` the height (y extent) of the scene [m] and ``v_ref`` the largest initial speed of
-any particle, a moving tool included [m/s]. ``E_s`` is the energy the scene can release or be
+any particle, a moving tool included [m/s]; ``W + E_in`` is ``Simulation.energy_put_in`` (the
+work of the moving fixed bodies, ``sum |F_b . v_b| dt``, and the energy the model itself puts
+in, such as MCA links forming above their potential's minimum; ``energy_put_in`` in the
+results, the quotient ``energy_growth_paid``). ``E_s`` is the energy the scene can release or be
 given by its prescribed motions at that scale; it is at least ``M (1 mm/s)^2 / 2`` so that a
 scene at rest without gravity still has a finite scale. A conservative scheme keeps
-``E(t) - E(0)`` near zero (leapfrog; Verlet 1967), dissipation makes it negative; a numerical
-blow-up grows it by orders of magnitude within a few hundred steps, so the default
-``limit = 10`` separates the two with a wide margin. Physical energy input beyond 10 E_s (a
-tool doing much work that the solver keeps as elastic energy) needs a larger
-``energyGrowthLimit`` in the sweep file.
+``E(t) - E(0)`` near ``W + E_in`` (leapfrog; Verlet 1967), dissipation makes it smaller; a
+numerical blow-up grows it by orders of magnitude within a few hundred steps, so the default
+``limit = 10`` separates the two with a wide margin. ``energy_growth`` and
+``energy_growth_peak`` (the metrics, in ``series.csv`` too) stay ``(E(t) - E(0)) / E_s``.
 """
 
 from __future__ import annotations

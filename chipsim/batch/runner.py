@@ -178,12 +178,13 @@ def run_one(run_dir, digest: str = "", timeout: float = math.inf,
             stable = False if status == UNSTABLE else None
             result["reason"] = sim.stop.reason
         summary = dict(sim.summary)
-        growth = summary["energy_growth"]
+        growth = summary["energy_growth_paid"]
         if status == OK and not growth <= energy_limit:
             status, stable = UNSTABLE, False
             result["reason"] = (f"energy grew by {growth:.3g} times its scale "
-                                f"{summary['energy_scale']:.3g} J (limit {energy_limit:g}) by "
-                                f"the end")
+                                f"{summary['energy_scale']:.3g} J plus the "
+                                f"{summary['energy_put_in']:.3g} J put in (limit "
+                                f"{energy_limit:g}) by the end")
         for note in (summary.get("frames_note"),):
             if note:
                 log(f"note: {note}")

@@ -10,6 +10,8 @@ the project's ``bodies`` or by the scene builder (``tool``, ``floor``, ``vessel`
 
 A row at the start, every ``every`` steps and at the end. With ``path`` None the rows stay in
 memory (``rows``; the GUI's plotter reads them). ``energy_limit``: a row whose energy growth
+that nothing paid for, ``(E - E0) / (E_s + W + E_in)`` (the blow-up detector's measure,
+``Simulation.energy_put_in``: the work of the moving fixed bodies and the model's own input),
 exceeds it (or is NaN) stops the run as "unstable" (sweeps). ``finish`` returns the metrics of
 the run (``energy_*``, ``*_displacement``, ``tool_force_*``, ``body_forces_*``).
 """
@@ -93,6 +95,8 @@ class Series(Recorder):
             self.csv = CSVSeries(self.path, self.columns, append=self.resume)
         self.peak_u = 0.0
         self.peak_growth = 0.0
+        self.put_in = 0.0
+        self.paid = 0.0
         self.force_sum = {b: np.zeros(3) for b in self.bodies}
         self.force_count = {b: 0 for b in self.bodies}
         self.force_peak = {b: 0.0 for b in self.bodies}
@@ -102,11 +106,13 @@ class Series(Recorder):
     def after_step(self, sim) -> Stop | None:
         if sim.steps % self.every:
             return None
-        growth = self.sample(sim)
-        if self.energy_limit is not None and not growth <= self.energy_limit:   # NaN too
-            return Stop("unstable", f"energy grew by {growth:.3g} times its scale "
-                                    f"{self.scale:.3g} J (limit {self.energy_limit:g}) by step "
-                                    f"{sim.steps}, t = {sim.time:.6g} s")
+        self.sample(sim)
+        paid = self.paid
+        if self.energy_limit is not None and not paid <= self.energy_limit:   # NaN too
+            return Stop("unstable", f"energy grew by {paid:.3g} times its scale "
+                                    f"{self.scale:.3g} J plus the {self.put_in:.3g} J put in "
+                                    f"(limit {self.energy_limit:g}) by step {sim.steps}, "
+                                    f"t = {sim.time:.6g} s")
         return None
 
     def finish(self, sim) -> dict:
@@ -122,6 +128,8 @@ class Series(Recorder):
         """Append one row; returns the energy growth."""
         e = safe_energy(sim, self.components)
         growth = M.energy_growth(e, self.energy0, self.scale)
+        self.put_in = put_in = sim.energy_put_in
+        self.paid = M.energy_growth(e, self.energy0, self.scale + put_in)
         u = M.displacement(sim.state)
         forces = sim.body_forces()
         row = [sim.steps, sim.time, sim.dt] + [float(e.get(k, math.nan)) for k in self.components]
@@ -162,6 +170,7 @@ class Series(Recorder):
             "energy_initial": self.energy0, "energy_final": self.energy,
             "energy_scale": self.scale, "energy_growth": self.growth,
             "energy_growth_peak": self.peak_growth,
+            "energy_put_in": self.put_in, "energy_growth_paid": self.paid,
             "max_displacement": self.u, "peak_displacement": self.peak_u,
             "body_forces_final": {b: final(b) for b in self.bodies},
             "body_forces_mean": {b: mean(b) for b in self.bodies},

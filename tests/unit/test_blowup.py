@@ -118,3 +118,17 @@ def test_an_unreported_force_on_a_moving_body_turns_the_energy_rule_off(monkeypa
     sim.run(steps=100)
     assert any("checks no energy growth" in n for n in sim.notes)
     assert math.isnan(sim.energy_growth)
+
+
+def test_a_sweep_run_is_not_unstable_for_energy_that_was_put_in(tmp_path):
+    """The sweep's energyGrowthLimit counts the same energy put in: the pushed block's new
+    links bring far more than 10 times the scene's energy scale, and the run is "ok"."""
+    folder = tmp_path / "run"
+    folder.mkdir()
+    d = pushed("calibrated")
+    d["maxSimulationTime"] = 3.2e-5                    # 1500 steps
+    (folder / "project.json").write_text(json.dumps(d))
+    res = runner.run_one(folder, log=lambda line: None, energy_limit=10.0)
+    assert res["energy_growth_peak"] > 10.0            # (E - E0) / E_s, the metric
+    assert res["status"] == "ok" and res["energy_growth_paid"] < 1.0
+    assert res["energy_put_in"] > 10.0 * res["energy_scale"]
