@@ -35,16 +35,16 @@ GUI worker stops) on the first of
    ``E_s + W + E_in`` in the tests and the shipped projects, except the seed's MCA collisions
    in every step of an overlap (``mcaCollisions: "always"``, which feeds energy in by design:
    5.4 after 1000 steps of the cube at rest); a numerical instability grows the energy
-   exponentially, by orders of magnitude within a few hundred steps (the seed's cube at rest
-   with stepTime 5e-6 s: 133 at step 100; 3e-6 s: 32). ``ENERGY_GROWTH_LIMIT = 10`` separates
-   the two. Where the work is unknown the energy rule is off, with a note: the force on a
-   moving fixed body is not reported, or a body has moving fixed particles and free ones (a
-   bar pulled at a fixed end layer: the force on those particles is no body force). The
-   baseline ``E(0)`` is taken at the first step of a new run (after what its caller set up)
-   and at the first check after a resume.
+   exponentially, by orders of magnitude within a few hundred steps (the seed's cube at rest,
+   stable bound 1.35e-7 s, at step 100: 25 with stepTime 5e-6 s, 31 with 3e-6 s, 16 with
+   2e-6 s). ``ENERGY_GROWTH_LIMIT = 10`` separates the two. Where the work is unknown the
+   energy rule is off, with a note: the force on a moving fixed body is not reported, or a
+   body has moving fixed particles and free ones (a bar pulled at a fixed end layer: the force
+   on those particles is no body force). The baseline ``E(0)`` is taken at the first step of a
+   new run (after what its caller set up) and at the first check after a resume.
 
-The sweeps' ``energyGrowthLimit`` (``chipsim.batch.metrics``: ``(E(t) - E(0)) / E_s``, default
-10, without ``W`` and ``E_in``) stays the criterion of a sweep's metrics.
+A sweep's ``energyGrowthLimit`` (``chipsim.batch.metrics``, default 10) bounds the same
+quotient every ``seriesIntervall`` steps (``Simulation.energy_put_in`` is ``W + E_in``).
 """
 
 from __future__ import annotations

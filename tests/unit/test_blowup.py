@@ -4,8 +4,9 @@ sweep make of it.
 
 The seed's cube at rest (``projects/mca_cube_rest.json``, stable bound 1.35e-7 s) is the
 blown-up run: with stepTime 2e-5 s its automata reach 1e19 m/s within 100 steps (caught by
-speed); with 5e-6 s they stay below a diameter per step, and the energy has grown a hundredfold
-by step 100 (caught by the energy rule).
+speed); with 5e-6 s they stay below a diameter per step, and the total energy has grown from
+1.9 mJ to 0.90 J by step 100, 25 times the scene's energy scale plus the energy put in (caught
+by the energy rule).
 """
 
 import json
