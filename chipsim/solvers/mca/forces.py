@@ -367,8 +367,10 @@ def pair_forces_serial(x, v, omega, radius, material, inv_shear, start, j, linke
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _accumulate_one(i, fpair, start, tstart, tpair, m, material, g, a, torque, ftot, want_total):
-    d = a.shape[1]
+def pair_sums(i, fpair, start, tstart, tpair):
+    """``(F_x, F_y, F_z, K_x, K_y, K_z)`` [N, N m] of the pairs on automaton ``i`` (eqs. 3.65,
+    3.66 without gravity): ``F_i, K_i`` of its own row, then ``F_j, K_j`` of the pairs where it
+    is the partner (``tstart, tpair``: :func:`.links.transpose`), in list order."""
     fx = fy = fz = 0.0
     kx = ky = kz = 0.0
     for p in range(start[i], start[i + 1]):
@@ -386,6 +388,13 @@ def _accumulate_one(i, fpair, start, tstart, tpair, m, material, g, a, torque, f
         kx += fpair[p, 9]
         ky += fpair[p, 10]
         kz += fpair[p, 11]
+    return fx, fy, fz, kx, ky, kz
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _accumulate_one(i, fpair, start, tstart, tpair, m, material, g, a, torque, ftot, want_total):
+    d = a.shape[1]
+    fx, fy, fz, kx, ky, kz = pair_sums(i, fpair, start, tstart, tpair)
     mi = m[i]
     fy -= mi * g[material[i]]
     inv_m = 1.0 / mi
@@ -495,22 +504,7 @@ def _friction_row(i, material, fixed, m, inv_inertia, start, j, contact, pgeo, P
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _add_one(i, fpair, start, tstart, tpair, m, a, torque):
     d = a.shape[1]
-    fx = fy = fz = kx = ky = kz = 0.0
-    for p in range(start[i], start[i + 1]):
-        fx += fpair[p, 0]
-        fy += fpair[p, 1]
-        fz += fpair[p, 2]
-        kx += fpair[p, 6]
-        ky += fpair[p, 7]
-        kz += fpair[p, 8]
-    for t in range(tstart[i], tstart[i + 1]):
-        p = tpair[t]
-        fx += fpair[p, 3]
-        fy += fpair[p, 4]
-        fz += fpair[p, 5]
-        kx += fpair[p, 9]
-        ky += fpair[p, 10]
-        kz += fpair[p, 11]
+    fx, fy, fz, kx, ky, kz = pair_sums(i, fpair, start, tstart, tpair)
     inv_m = 1.0 / m[i]
     a[i, 0] += fx * inv_m
     a[i, 1] += fy * inv_m

@@ -8,7 +8,7 @@ the division by the mass):
 
     F_k = sum_{p: i(p) = k} F_i[p]  +  sum_{p: j(p) = k} F_j[p]                       [N]
 
-over the three contributions of a step, in the solver's order:
+(:func:`.forces.pair_sums`) over the three contributions of a step, in the solver's order:
 
 1. collisions (eqs. 3.68-3.70, :mod:`.collisions`): the velocity correction of a free
    automaton ``i`` against a fixed partner ``k`` changes ``i``'s momentum by ``m_i dv_i``; the
@@ -44,19 +44,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from chipsim.solvers.mca.forces import pair_sums
+
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _react_one(r, i, fpair, start, tstart, tpair, impulse, inv_dt, out, add):
-    fx = fy = fz = 0.0
-    for p in range(start[i], start[i + 1]):
-        fx += fpair[p, 0]
-        fy += fpair[p, 1]
-        fz += fpair[p, 2]
-    for t in range(tstart[i], tstart[i + 1]):
-        p = tpair[t]
-        fx += fpair[p, 3]
-        fy += fpair[p, 4]
-        fz += fpair[p, 5]
+    fx, fy, fz, _, _, _ = pair_sums(i, fpair, start, tstart, tpair)
     if add:
         out[r, 0] += fx
         out[r, 1] += fy
