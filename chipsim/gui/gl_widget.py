@@ -85,6 +85,10 @@ class GLView(QOpenGLWidget):
         self.last_frame_ms = 0.0
         #: glFinish at the end of every paint, so ``last_frame_ms`` is the finished frame
         self.finish_each_frame = False
+        #: legend and info text pre-painted into images that are repainted only when they
+        #: change
+        from chipsim.render.overlay import OverlayCache
+        self._overlay = OverlayCache()
         self.setMouseTracking(True)
         self._probe_at = None
         self.probe_index = -1
@@ -211,11 +215,14 @@ class GLView(QOpenGLWidget):
         finally:
             painter.endNativePainting()
         if self.data is not None and self.snapshot is not None:
-            from chipsim.render.overlay import draw_info, draw_legend, info_lines
-            if self.settings.show_legend:
-                draw_legend(painter, self.width(), self.height(), self.data.legend,
-                            self.settings.gamma)
-            draw_info(painter, self.width(), self.height(), info_lines(self.snapshot, self.data))
+            from chipsim.render.overlay import info_lines
+            # legend and info text as two pre-painted images (OverlayCache), not a few
+            # hundred QPainter calls on the GL paint engine every frame
+            legend = self.data.legend if self.settings.show_legend else None
+            for corner, image in self._overlay.images(self.width(), self.height(), legend,
+                                                      info_lines(self.snapshot, self.data),
+                                                      self.settings.gamma, dpr):
+                painter.drawImage(corner, image)
         painter.end()
         if self.finish_each_frame:                 # benchmarks: time the real work
             from OpenGL import GL

@@ -61,8 +61,12 @@ from chipsim.gui.worker import WorkerThread
 from chipsim.render import colormap as cm
 
 MAX_RECENT = 8
-#: after a snapshot is drawn, wait this many times the drawing time before taking the next one
-PAINT_REST = 1.0
+#: after a snapshot is on the screen, wait this many times what showing it cost (from its
+#: arrival to the composed window: the render data, the paint, the plotter and the labels,
+#: the window's composition and buffer swap) before taking the next one: while a run steps
+#: the GUI thread spends at most a quarter of its time on frames, so it answers input within
+#: a frame's time (benchmarks/gui_event_gaps.py)
+PAINT_REST = 3.0
 #: take the next snapshot after this long even if nothing was drawn (hidden view) [ms]
 FALLBACK_RELEASE_MS = 1000
 AXES = ("x", "y", "z")
@@ -170,8 +174,19 @@ class MainWindow(QMainWindow):
         w.finished.connect(self._on_finished)
         w.saved.connect(self._on_saved)
         self.view.renderer_changed.connect(self._on_renderer)
-        self.view.frame_drawn.connect(self._on_frame_drawn)
+        self.view.frameSwapped.connect(self._on_frame_swapped)
         self._awaiting_paint = False
+        self._snapshot_at = 0.0
+        # one timer hands the next snapshot over: after the rest, or after the fallback when
+        # nothing was drawn (a hidden view); restarting it drops the earlier deadline (one
+        # shot per snapshot would let a stale fallback cut a later rest short)
+        self._release_timer = QTimer(self)
+        self._release_timer.setSingleShot(True)
+        self._release_timer.timeout.connect(self.worker.snapshot_consumed)
+        #: rest after a frame, in frames (PAINT_REST)
+        self.paint_rest = PAINT_REST
+        #: what showing the last snapshot cost [ms] (arrival to the swapped frame)
+        self.last_frame_cost_ms = 0.0
         self.view.render_failed.connect(lambda msg: self.show_error("Renderer", msg))
         self.view.probed.connect(self._on_probed)
         self.view.distance_measured.connect(
@@ -832,6 +847,8 @@ class MainWindow(QMainWindow):
 
     @Slot(object, object)
     def _on_snapshot(self, snapshot, stats) -> None:
+        import time as _time
+        self._snapshot_at = _time.perf_counter()
         self._last_stats = stats
         if stats.get("series"):
             self.plotter.add_series(stats["series_columns"], stats["series"])
@@ -842,13 +859,18 @@ class MainWindow(QMainWindow):
         # drawing took (the GUI thread spends at most half its time painting); a hidden view
         # paints nothing, so a fallback timer asks anyway
         self._awaiting_paint = True
-        QTimer.singleShot(FALLBACK_RELEASE_MS, self.worker.snapshot_consumed)
+        self._release_timer.start(FALLBACK_RELEASE_MS)
 
-    def _on_frame_drawn(self, ms: float) -> None:
+    def _on_frame_swapped(self) -> None:
+        """The window with the new snapshot is on the screen: rest ``paint_rest`` times what
+        it cost, then ask for the next one. (paintGL's own time would miss the composition
+        of the window and the software rasteriser's work, most of a frame under llvmpipe.)"""
         if self._awaiting_paint:
+            import time as _time
             self._awaiting_paint = False
-            QTimer.singleShot(int(min(PAINT_REST * ms, FALLBACK_RELEASE_MS)),
-                              self.worker.snapshot_consumed)
+            self.last_frame_cost_ms = 1e3 * (_time.perf_counter() - self._snapshot_at)
+            self._release_timer.start(int(min(self.paint_rest * self.last_frame_cost_ms,
+                                              FALLBACK_RELEASE_MS)))
 
     def _show(self, snapshot, refit: bool = False) -> None:
         self.snapshot = snapshot
@@ -1031,7 +1053,9 @@ class MainWindow(QMainWindow):
             w.setEnabled(loaded and not self._running)
 
     def _update_fps(self) -> None:
-        self.fps_label.setText(f"{self.view.fps():.1f} fps")
+        text = f"{self.view.fps():.1f} fps"
+        if text != self.fps_label.text():          # a repaint composes the whole window
+            self.fps_label.setText(text)
 
     # --- frames -------------------------------------------------------------------------------
 

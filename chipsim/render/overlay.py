@@ -10,8 +10,8 @@ backdrop (``BACKDROP``), so they read over bright particles.
 from __future__ import annotations
 
 import numpy as np
-from PySide6.QtCore import QRect, Qt
-from PySide6.QtGui import QColor, QFont, QPainter
+from PySide6.QtCore import QPoint, QRect, Qt
+from PySide6.QtGui import QColor, QFont, QImage, QPainter
 
 from chipsim.render import colormap as cm
 
@@ -122,11 +122,13 @@ def draw_legend(painter: QPainter, width: int, height: int, legend, gamma: float
         return
     table = cm.gamma_correct(cm.lut(legend.colormap), gamma)
     h = bar.height()
-    for row in range(h):
-        t = 1.0 - row / max(h - 1, 1)
-        c = table[int(round(t * (cm.LUT_SIZE - 1)))]
-        painter.fillRect(QRect(bar.left(), bar.top() + row, bar.width(), 1),
-                         QColor(int(c[0]), int(c[1]), int(c[2])))
+    # the bar as one image, a row per lookup-table entry (one call instead of one per row)
+    t = 1.0 - np.arange(h) / max(h - 1, 1)
+    rows = table[np.round(t * (cm.LUT_SIZE - 1)).astype(np.int64)][:, :3].astype(np.uint8)
+    pixels = np.ascontiguousarray(np.repeat(rows[:, None, :], bar.width(), axis=1))
+    image = QImage(pixels.data, bar.width(), h, 3 * bar.width(), QImage.Format.Format_RGB888)
+    painter.drawImage(bar.topLeft(), image)
+    del image
     painter.setPen(QColor(200, 200, 200))
     painter.drawRect(bar.adjusted(-1, -1, 0, 0))
     painter.setPen(text)
@@ -164,3 +166,57 @@ def info_lines(snapshot, data) -> list[str]:
     """The lower-left info text of a frame."""
     shown = f"{data.count:,} of {data.total:,}" if data.count != data.total else f"{data.total:,}"
     return [f"t = {snapshot.time:.6g} s   step {snapshot.step:,}   particles {shown}"]
+
+
+class OverlayCache:
+    """Legend and info text as small pre-painted images (raster engine), repainted only when
+    what they show changes; a GL widget then draws two images per frame instead of a few
+    hundred QPainter calls through the OpenGL paint engine (each of them a round trip for the
+    interpreter lock while the worker thread steps: the GUI thread's long event gaps)."""
+
+    def __init__(self):
+        self._legend = (None, None)
+        self._info = (None, None)
+
+    @staticmethod
+    def _paint(rect: QRect, dpr: float, draw) -> tuple[QPoint, QImage]:
+        image = QImage(max(int(np.ceil(rect.width() * dpr)), 1),
+                       max(int(np.ceil(rect.height() * dpr)), 1),
+                       QImage.Format.Format_ARGB32_Premultiplied)
+        image.setDevicePixelRatio(dpr)
+        image.fill(Qt.GlobalColor.transparent)
+        p = QPainter(image)
+        p.translate(-rect.left(), -rect.top())
+        draw(p)
+        p.end()
+        return rect.topLeft(), image
+
+    @staticmethod
+    def _rects(width, height, legend, lines) -> tuple[QRect | None, QRect]:
+        scratch = QImage(1, 1, QImage.Format.Format_ARGB32_Premultiplied)
+        p = QPainter(scratch)
+        font = QFont()
+        font.setPixelSize(12)
+        p.setFont(font)
+        legend_box = backdrop_rect(p, width, height, legend) if legend is not None else None
+        info_box = info_rect(p, width, height, lines)
+        p.end()
+        return legend_box, info_box
+
+    def images(self, width: int, height: int, legend, lines: list[str], gamma: float = 1.0,
+               dpr: float = 1.0) -> list[tuple[QPoint, QImage]]:
+        """(top left, image) pairs to draw over a ``width`` x ``height`` frame: the legend
+        (``legend`` None: none) and the info ``lines``, as draw_legend and draw_info paint
+        them."""
+        key_l = (width, height, dpr, gamma, repr(legend)) if legend is not None else None
+        key_i = (width, height, dpr, tuple(lines))
+        if key_l != self._legend[0] or key_i != self._info[0]:
+            legend_box, info_box = self._rects(width, height, legend, lines)
+            if key_l != self._legend[0]:
+                part = None if legend is None else self._paint(
+                    legend_box, dpr, lambda p: draw_legend(p, width, height, legend, gamma))
+                self._legend = (key_l, part)
+            if key_i != self._info[0]:
+                self._info = (key_i, self._paint(
+                    info_box, dpr, lambda p: draw_info(p, width, height, lines)))
+        return [part for part in (self._legend[1], self._info[1]) if part is not None]
