@@ -10,7 +10,11 @@ Prints a table and writes benchmarks/out/dam_break.csv (one row per run),
 benchmarks/out/dam_break_front.csv (Z against T of every run) and benchmarks/out/dam_break.png.
 
     NUMBA_NUM_THREADS=1 python benchmarks/dam_break.py [--per 20 40 60] [--solvers wcsph pcisph]
-                                                      [--h 2.6 2.0]
+                                                      [--h 2.6 2.0] [--pysph PYTHON]
+
+``--pysph`` runs PySPH 1.0b2's own dam_break_2d (WCSPH, hdx 1.3, c0 = 10 sqrt(2 g H), the same
+geometry at L = 1 m) at the same resolutions with that interpreter, timed the same way (wall
+time of the whole run, one thread), its front measured the same way.
 """
 
 from __future__ import annotations
@@ -59,11 +63,82 @@ def run(solver: str, per: int, hfac: float):
                 c0=round(float(sim.solver.c0[sim.state.material_names.index("Water")]), 3)), rows
 
 
+#: reads a PySPH dam_break_2d output folder and prints the surge front as JSON (run by the PySPH
+#: interpreter): the column is 1 m wide, the front as ``surge_front`` (rightmost particle of the
+#: two rows above the floor + dx/2, from the column's left face)
+_PYSPH_FRONT = r"""
+import glob, json, re, sys
+import numpy as np
+from pysph.solver.utils import load
+d, dx = sys.argv[1], float(sys.argv[2])
+files = sorted(glob.glob(d + "/dam_break_2d_*.npz"),
+               key=lambda f: int(re.findall(r"_(\d+)\.npz", f)[0]))
+out, x0 = [], None
+for f in files:
+    data = load(f)
+    fl = data["arrays"]["fluid"]
+    x, y = fl.get("x"), fl.get("y")
+    if x0 is None:
+        x0, y0, n = x.min() - 0.5 * dx, y.min() - 0.5 * dx, len(x)
+    low = y < y0 + 2 * dx
+    out.append((float(data["solver_data"]["t"]) * (2 * 9.81) ** 0.5,
+                float(x[low].max() + 0.5 * dx - x0)))
+print(json.dumps({"n": n, "front": out}))
+"""
+
+
+def run_pysph(python: str, per: int):
+    """PySPH 1.0b2's examples/dam_break_2d.py (WCSPH, column 1 x 2 m in a 4 m tank, dx = 1/per,
+    hdx 1.3, c0 = 10 sqrt(2 g H)) to T = 3 with the interpreter ``python`` (a PySPH virtual
+    environment, e.g. from ../shared/peer/run_pysph_peer.sh); None if it cannot run."""
+    import json
+    import subprocess
+    import tempfile
+
+    import numpy as np
+    import sph_cases
+    ex = subprocess.run([python, "-c", "import pysph.examples, os; "
+                         "print(os.path.dirname(pysph.examples.__file__))"],
+                        capture_output=True, text=True)
+    if ex.returncode:
+        print(f"PySPH not usable with {python}: {ex.stderr.strip()[-200:]}")
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        proc = subprocess.run([python, os.path.join(ex.stdout.strip(), "dam_break_2d.py"),
+                               "--dx", repr(1.0 / per), "--tf", "0.7", "-d", tmp,
+                               "--pfreq", "10"], capture_output=True, text=True, cwd=tmp)
+        wall = time.perf_counter() - t0
+        log = open(os.path.join(tmp, "dam_break_2d.log")).read() \
+            if os.path.exists(os.path.join(tmp, "dam_break_2d.log")) else ""
+        res = subprocess.run([python, "-c", _PYSPH_FRONT, tmp, repr(1.0 / per)],
+                             capture_output=True, text=True)
+    data = json.loads(res.stdout) if res.returncode == 0 else {"front": []}
+    if len(data["front"]) < 2 or data["front"][-1][0] < sph_cases.MARTIN_MOYCE[0][0]:
+        print(f"PySPH L/{per}: stopped before the first measured time (rc {proc.returncode})")
+        return None
+    T, Z = np.array(data["front"]).T
+    steps = [int(k) for k in __import__("re").findall(r"iteration (\d+)", log)]
+    rows = [(float(t), float(np.interp(t, T, Z)), float(z)) for t, z in sph_cases.MARTIN_MOYCE
+            if t <= min(3.0, T.max())]
+    err = [z / e - 1 for t, z, e in rows]
+    late = [z / e - 1 for t, z, e in rows if t >= 1.8]
+    ended = "" if T.max() >= 2.99 else f" (stopped at T = {T.max():.2f}: rc {proc.returncode})"
+    return dict(solver="pysph", per_L=per, h_factor=2.6, fluid_particles=data["n"],
+                steps=max(steps, default=0), wall_s=round(wall, 2),
+                max_err_pct=round(100 * max(err, key=abs), 2),
+                max_err_late_pct=round(100 * max(late, key=abs), 2) if late else float("nan"),
+                volume_change_pct=float("nan"), c0=round(10 * (2 * 9.81 * 2.0) ** 0.5, 3),
+                note=ended), rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--per", type=int, nargs="+", default=[20, 40, 60])
     ap.add_argument("--solvers", nargs="+", default=["wcsph", "pcisph"])
     ap.add_argument("--h", type=float, nargs="+", default=[2.6])
+    ap.add_argument("--pysph", metavar="PYTHON", default=None,
+                    help="also run PySPH's dam_break_2d with this interpreter (the peer)")
     a = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     results, curves = [], []
@@ -81,6 +156,20 @@ def main() -> None:
                       f"{r['wall_s']:>8.1f} {r['c0']:>6.2f} {r['max_err_pct']:>+11.1f}% "
                       f"{r['max_err_late_pct']:>+6.1f}% {r['volume_change_pct']:>+6.2f}",
                       flush=True)
+    if a.pysph:
+        for per in a.per:
+            got = run_pysph(a.pysph, per)
+            if got is None:
+                continue
+            r, rows = got
+            results.append(r)
+            curves += [dict(solver="pysph", per_L=per, h_factor=2.6, T=T, Z=z, Z_exp=Z)
+                       for T, z, Z in rows]
+            print(f"{'pysph':7} {per:>5} {2.6:>5} {r['fluid_particles']:>6} {r['steps']:>6} "
+                  f"{r['wall_s']:>8.1f} {r['c0']:>6.2f} {r['max_err_pct']:>+11.1f}% "
+                  f"{r['max_err_late_pct']:>+6.1f}%     -- {r['note']}", flush=True)
+    for r in results:
+        r.setdefault("note", "")
     with open(os.path.join(OUT, "dam_break.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(results[0]))
         w.writeheader()

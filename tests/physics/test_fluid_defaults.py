@@ -38,7 +38,8 @@ def test_dam_break_sound_speed_is_chosen_from_the_column(dam_break_L20):
 
 @pytest.mark.xfail(strict=True, reason="issue 17 acceptance not met: with every default the "
                    "surge front runs 8-11 % ahead of Martin & Moyce for 0.8 < T < 1.5 at L/20 "
-                   "(and at L/40), within 5 % from T = 1.8 on")
+                   "(12-14 % at L/40; PySPH's own WCSPH dam break alike: benchmarks/"
+                   "dam_break.py), within 5 % from T = 1.8 on")
 def test_dam_break_front_within_10_percent_at_L20(dam_break_L20):
     """Issue 17: the surge front within 10 % of Martin & Moyce for T <= 3 at L/20."""
     _, _, _, rows = dam_break_L20
