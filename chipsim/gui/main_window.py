@@ -40,6 +40,8 @@ from PySide6.QtWidgets import (
     QGroupBox,
     QHBoxLayout,
     QLabel,
+    QListWidget,
+    QListWidgetItem,
     QMainWindow,
     QMessageBox,
     QProgressBar,
@@ -138,6 +140,7 @@ class MainWindow(QMainWindow):
         self.setCentralWidget(split)
 
         self.replay_index = None
+        self._replay_info = None
         self.replay_position = -1
         self._replay_wanted = None
         self._replay_pending = False
@@ -298,6 +301,12 @@ class MainWindow(QMainWindow):
                                      "surfaces as shaded geometry (off: their particles)")
         self.surfaces_box.toggled.connect(lambda on: self.view.update_settings(rigid_surfaces=on))
         form.addRow("", self.surfaces_box)
+        # hide or show bodies and materials (their particles and rigid surfaces)
+        self.shown_list = QListWidget()
+        self.shown_list.setToolTip("untick a body or a material to hide it in the view")
+        self.shown_list.setMaximumHeight(110)
+        self.shown_list.itemChanged.connect(lambda _item: self._on_shown())
+        form.addRow("Show", self.shown_list)
         self.rings = QCheckBox("smoothing-length spheres")
         self.rings.toggled.connect(lambda on: self.view.update_settings(smoothing_spheres=on))
         form.addRow("", self.rings)
@@ -611,6 +620,7 @@ class MainWindow(QMainWindow):
         self.replay_slider.setValue(0)
         self.replay_slider.blockSignals(False)
         self.replay_bar.show()
+        self._replay_info = info
         self.plotter.load_run(info["source"], info["dim"])   # the run's own series, a cursor
         self.out_folder = Path(info["source"])
         self._add_recent(info["source"])
@@ -642,6 +652,7 @@ class MainWindow(QMainWindow):
             if first:
                 self.view.preset = None
                 self._refresh_views()
+                self._fill_shown(snapshot, (self._replay_info or {}).get("bodies"))
             if set(snapshot.attributes()) != set(self._attribute_items()):
                 self._set_attributes(snapshot)
             self.count_label.setText(f"{snapshot.n:,} particles")
@@ -836,6 +847,7 @@ class MainWindow(QMainWindow):
         else:
             self.parameters.set_project(None)
         self._apply_pending = None
+        self._fill_shown(snapshot, info.get("bodies"))
         self._show(snapshot, refit=True)
         self._refresh_views()
         self._set_attributes(snapshot)
@@ -1023,6 +1035,46 @@ class MainWindow(QMainWindow):
     def _on_attribute(self, name: str) -> None:
         if name:
             self.view.update_settings(attribute=name)
+
+    def _fill_shown(self, snapshot, bodies) -> None:
+        """The Show list: every body, then every material, ticked unless hidden before (a
+        Reset or an Apply keeps what the user hid)."""
+        hidden = {(it.data(Qt.ItemDataRole.UserRole)) for it in self._shown_items()
+                  if it.checkState() != Qt.CheckState.Checked}
+        self.shown_list.blockSignals(True)
+        self.shown_list.clear()
+        entries = [("body", k, f"body: {name}") for k, name in enumerate(bodies or [])]
+        entries += [("material", name, f"material: {name}")
+                    for name in snapshot.material_names]
+        for kind, key, text in entries:
+            item = QListWidgetItem(text)
+            item.setFlags(item.flags() | Qt.ItemFlag.ItemIsUserCheckable)
+            item.setData(Qt.ItemDataRole.UserRole, (kind, key))
+            item.setCheckState(Qt.CheckState.Unchecked if (kind, key) in hidden
+                               else Qt.CheckState.Checked)
+            self.shown_list.addItem(item)
+        self.shown_list.blockSignals(False)
+        self._on_shown()
+
+    def _shown_items(self) -> list:
+        return [self.shown_list.item(k) for k in range(self.shown_list.count())]
+
+    def set_shown(self, kind: str, name, on: bool) -> None:
+        """Show or hide a body (``kind`` "body", its name or index) or a material
+        ("material", its name), as ticking it in the Show list does."""
+        for item in self._shown_items():
+            k, key = item.data(Qt.ItemDataRole.UserRole)
+            if k == kind and (key == name or item.text() == f"{kind}: {name}"):
+                item.setCheckState(Qt.CheckState.Checked if on else Qt.CheckState.Unchecked)
+                return
+        raise ValueError(f"no {kind} {name!r} in this scene")
+
+    def _on_shown(self) -> None:
+        off = [item.data(Qt.ItemDataRole.UserRole) for item in self._shown_items()
+               if item.checkState() != Qt.CheckState.Checked]
+        self.view.update_settings(
+            hidden_bodies=frozenset(int(key) for kind, key in off if kind == "body"),
+            hidden_materials=frozenset(key for kind, key in off if kind == "material"))
 
     def _on_range_mode(self, on: bool) -> None:
         if on:

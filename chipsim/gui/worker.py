@@ -260,6 +260,7 @@ class SimulationWorker(QObject):
                 "solver": sim.solver.name if base is not None else "",
                 "method": sim.spec.method if base is not None else "",
                 "dim": sim.spec.dim if base is not None else 0,
+                "bodies": list(sim.body_names) if base is not None else [],
                 "notes": []}
         self.replay_opened.emit(info, index)
 
@@ -327,6 +328,7 @@ class SimulationWorker(QObject):
                 "project": (self.project_data if kind == "project" else None),
                 "edited": kind == "project" and isinstance(self.source, dict),
                 "particles": sim.state.n, "solver": sim.solver.name, "method": sim.spec.method,
+                "bodies": list(sim.body_names),
                 "dim": sim.spec.dim, "notes": list(sim.notes), "dt": sim.dt,
                 "end_time": float(sim.spec["maxSimulationTime"] or 0.0)}
         self._consumed.clear()

@@ -51,6 +51,9 @@ class RenderSettings:
     rigid_surfaces: bool = True              # draw rigid surfaces (tool, anvil, floor) and
                                              # symmetry planes as shaded geometry
     surface_particles: bool = False          # ... and also the particles of those bodies
+    hidden_materials: frozenset = frozenset()   # material names not drawn (particles and
+                                                # rigid surfaces of the material)
+    hidden_bodies: frozenset = frozenset()      # state body indices not drawn
     background: tuple = (0.11, 0.12, 0.14)   # RGB in [0, 1]
 
 
@@ -243,6 +246,8 @@ def surface_geometry(snapshot, settings: RenderSettings):
     by_material = settings.attribute == "material"
     section = slab_range(snapshot, settings) if snapshot.dim == 3 else None
     for surf in snapshot.surfaces:
+        if surface_hidden(surf, snapshot, settings):
+            continue
         tri3 = surf.world_triangles()
         nrm3 = surf.normals
         if section is not None and tri3.shape[0]:
@@ -312,6 +317,22 @@ def slab_range(snapshot, settings: RenderSettings):
     return axis, centre - 0.5 * thick, centre + 0.5 * thick
 
 
+def hidden_material_indices(snapshot, settings: RenderSettings) -> np.ndarray:
+    """Indices into ``snapshot.material_names`` of the materials the user hid, (k,) int64."""
+    if not settings.hidden_materials:
+        return np.zeros(0, np.int64)
+    return np.array([k for k, name in enumerate(snapshot.material_names)
+                     if name in settings.hidden_materials], np.int64)
+
+
+def surface_hidden(surf, snapshot, settings: RenderSettings) -> bool:
+    """A rigid surface the user hid (its body, or its material)."""
+    if surf.body in settings.hidden_bodies:
+        return True
+    names = snapshot.material_names
+    return 0 <= surf.material < len(names) and names[surf.material] in settings.hidden_materials
+
+
 def slab(snapshot, settings: RenderSettings) -> np.ndarray:
     """Boolean mask of the particles in the clipping slab [c - t/2, c + t/2) on one axis.
 
@@ -321,6 +342,11 @@ def slab(snapshot, settings: RenderSettings) -> np.ndarray:
     mask = np.ones(n, bool)
     if not settings.show_fixed:
         mask &= ~snapshot.fixed
+    hidden = hidden_material_indices(snapshot, settings)
+    if hidden.size:
+        mask &= ~np.isin(snapshot.material, hidden)
+    if settings.hidden_bodies:
+        mask &= ~np.isin(snapshot.body, np.fromiter(settings.hidden_bodies, np.int64))
     if settings.rigid_surfaces and not settings.surface_particles and snapshot.surfaces:
         mask &= ~np.isin(snapshot.body, surface_bodies(snapshot))   # drawn as surfaces
     if not settings.clip or n == 0:
@@ -505,6 +531,9 @@ def build_render_data(snapshot, settings: RenderSettings,
     pos = snapshot.positions3()[mask]
     radius = snapshot.radius[mask]
     colors, legend, _values = attribute_colors(snapshot, settings, ranges, mask)
+    if legend.kind == "category" and settings.hidden_materials:     # what is drawn only
+        legend.categories = [(name, rgb) for name, rgb in legend.categories
+                             if name not in settings.hidden_materials]
     lines, line_colors = [np.zeros((0, 3))], [np.zeros((0, 3), np.uint8)]
 
     if settings.vector_field and pos.shape[0]:
