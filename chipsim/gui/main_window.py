@@ -241,7 +241,7 @@ class MainWindow(QMainWindow):
         sim_menu = self.sim_menu = self.menuBar().addMenu("&Simulation")
         sim_menu.addAction(self.act_start)
         sim_menu.addAction(self.act_step)
-        bar = self.addToolBar("main")
+        bar = self.main_toolbar = self.addToolBar("main")
         bar.setObjectName("main-toolbar")
         for a in (self.act_open, self.act_start, self.act_step, self.act_reset, self.act_save,
                   self.act_load, self.act_shot):
@@ -304,7 +304,7 @@ class MainWindow(QMainWindow):
         # hide or show bodies and materials (their particles and rigid surfaces)
         self.shown_list = QListWidget()
         self.shown_list.setToolTip("untick a body or a material to hide it in the view")
-        self.shown_list.setMaximumHeight(110)
+        self.shown_list.setFixedHeight(60)
         self.shown_list.itemChanged.connect(lambda _item: self._on_shown())
         form.addRow("Show", self.shown_list)
         self.rings = QCheckBox("smoothing-length spheres")
@@ -419,6 +419,7 @@ class MainWindow(QMainWindow):
         self.act_parameters = act
         self.sim_menu.addSeparator()
         self.sim_menu.addAction(act)
+        self.main_toolbar.addAction(act)
         dock.hide()
 
     def show_parameters(self, on: bool = True) -> None:
@@ -1054,6 +1055,9 @@ class MainWindow(QMainWindow):
                                else Qt.CheckState.Checked)
             self.shown_list.addItem(item)
         self.shown_list.blockSignals(False)
+        rows = max(min(self.shown_list.count(), 6), 1)     # as tall as its rows, up to six
+        self.shown_list.setFixedHeight(rows * max(self.shown_list.sizeHintForRow(0), 16)
+                                       + 2 * self.shown_list.frameWidth() + 4)
         self._on_shown()
 
     def _shown_items(self) -> list:
