@@ -318,6 +318,9 @@ def main(argv=None) -> int:
             print(f"{project} [{variant}]: {row['particles']:,} particles, {n} steps in "
                   f"{row['wall_s']:.1f} s; gaps median {row['gap_median_ms']:.1f} ms, "
                   f"p95 {row['gap_p95_ms']:.1f} ms, max {row['gap_max_ms']:.0f} ms", flush=True)
+    if before is not None:
+        import shutil
+        shutil.rmtree(before, ignore_errors=True)
     cols = ["project", "variant", "particles", "steps", "gap_median_ms", "gap_p95_ms",
             "gap_max_ms", "shown_per_s", "swaps_per_s", "shown_to_swap_ms", "paint_ms", "plotter_paint_ms",
             "gui_busy_fraction", "window_step_ms", "alone_step_ms"]
