@@ -25,7 +25,8 @@ WHEEL=$(ls "$WORK"/dist/chipsim-*.whl)
 import sys, zipfile
 names = zipfile.ZipFile(sys.argv[1]).namelist()
 shaders = sorted(n for n in names if n.startswith("chipsim/render/shaders/"))
-want = [f"chipsim/render/shaders/{s}" for s in ("line.frag", "line.vert", "sprite.frag", "sprite.vert")]
+want = [f"chipsim/render/shaders/{s}" for s in ("line.frag", "line.vert", "mesh.frag", "mesh.vert",
+                                                "sprite.frag", "sprite.vert")]
 assert shaders == want, f"the wheel's shaders: {shaders}"
 meta = next(n for n in names if n.endswith(".dist-info/METADATA"))
 text = zipfile.ZipFile(sys.argv[1]).read(meta).decode()

@@ -55,7 +55,8 @@ def test_shaders_are_package_data():
     assert data == {"chipsim.render": ["shaders/*.vert", "shaders/*.frag"]}
     folder = resources.files("chipsim.render").joinpath("shaders")
     names = sorted(p.name for p in folder.iterdir())
-    assert names == ["line.frag", "line.vert", "sprite.frag", "sprite.vert"]
+    assert names == ["line.frag", "line.vert", "mesh.frag", "mesh.vert", "sprite.frag",
+                     "sprite.vert"]
     assert not (ROOT / "shaders").exists()              # no second copy beside the package
 
 
