@@ -10,29 +10,17 @@ momentum change (the issue's bar: 1 %). Leapfrog changes the momentum over a ste
 force, exact at the constant step these runs keep). Measured: 1e-15 to 1e-13 relative.
 """
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from chipsim.simulation import Simulation
 from chipsim.solvers.mca import reactions
 
-
-def pushed_block(dim: int = 2, model: str = "seed", speed: float = 5.0, mu: float = 0.3,
-                 tool_x: float = -0.00406) -> dict:
-    return {"sceneType": "MCA_BODIES", "dimension": dim, "maxSimulationTime": 1.0,
-            "mcaPairModel": model, "dryFriction": mu,
-            "gravityTable": [{"material": "Steel", "value": 0.0},
-                             {"material": "Tool", "value": 0.0}],
-            "sampleDistanceTable": [{"material": "Steel", "value": 0.001},
-                                    {"material": "Tool", "value": 0.001}],
-            "shearModulusTable": [{"material": "Steel", "value": 79.3e9}],
-            "bodies": [
-                {"name": "block", "material": "Steel",
-                 "geometry": {"box": {"center": [0, 0, 0], "size": [0.006, 0.006, 0.006]}}},
-                {"name": "pusher", "material": "Tool", "fixed": True,
-                 "velocity": [speed, -0.3 * speed, 0],
-                 "geometry": {"box": {"center": [tool_x, 0.001, 0],
-                                      "size": [0.002, 0.004, 0.006]}}}]}
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from mca_scenes import pushed_block  # noqa: E402
 
 
 def impulse_and_momentum(sim, steps):

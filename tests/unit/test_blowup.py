@@ -11,6 +11,7 @@ by the energy rule).
 
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,9 @@ import pytest
 from chipsim.batch import runner
 from chipsim.simulation import ENERGY_GROWTH_LIMIT, BlowUpError, Simulation
 from chipsim.solvers.base import GravitySolver
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from mca_scenes import pushed_block  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 CUBE = ROOT / "projects" / "mca_cube_rest.json"
@@ -78,20 +82,7 @@ def test_a_sweep_run_that_blows_up_is_unstable(tmp_path):
 
 def pushed(model: str) -> dict:
     """The free block pushed by an MCA tool of tests/physics/test_mca_body_forces.py."""
-    return {"sceneType": "MCA_BODIES", "dimension": 2, "maxSimulationTime": 1.0,
-            "mcaPairModel": model, "dryFriction": 0.3,
-            "gravityTable": [{"material": "Steel", "value": 0.0},
-                             {"material": "Tool", "value": 0.0}],
-            "sampleDistanceTable": [{"material": "Steel", "value": 0.001},
-                                    {"material": "Tool", "value": 0.001}],
-            "shearModulusTable": [{"material": "Steel", "value": 79.3e9}],
-            "bodies": [
-                {"name": "block", "material": "Steel",
-                 "geometry": {"box": {"center": [0, 0, 0], "size": [0.006, 0.006, 0.006]}}},
-                {"name": "pusher", "material": "Tool", "fixed": True,
-                 "velocity": [5.0, -1.5, 0],
-                 "geometry": {"box": {"center": [-0.00406, 0.001, 0],
-                                      "size": [0.002, 0.004, 0.006]}}}]}
+    return pushed_block(2, model)
 
 
 def test_the_work_of_a_tool_and_the_energy_of_new_links_are_paid_for():
