@@ -9,7 +9,8 @@ surge front Z = x / L with Martin & Moyce (1952).
 Prints a table and writes benchmarks/out/dam_break.csv (one row per run),
 benchmarks/out/dam_break_front.csv (Z against T of every run) and benchmarks/out/dam_break.png.
 
-    NUMBA_NUM_THREADS=1 python benchmarks/dam_break.py [--per 20 40 60] [--solvers wcsph pcisph]
+    NUMBA_NUM_THREADS=1 python benchmarks/dam_break.py [--per 20 40 60] [--solvers wcsph pcisph
+                                                      wcsph-shift]
                                                       [--h 2.6 2.0] [--pysph PYTHON]
 
 ``--pysph`` runs PySPH 1.0b2's own dam_break_2d (WCSPH, hdx 1.3, c0 = 10 sqrt(2 g H), the same
@@ -37,7 +38,9 @@ OUT = os.path.join(HERE, "out")
 
 def run(solver: str, per: int, hfac: float):
     extra = {"smoothingLength": hfac * L / per}
-    if solver != "wcsph":
+    if solver == "wcsph-shift":
+        extra["particleShifting"] = True                 # the opt-in shifting
+    elif solver != "wcsph":
         extra["pressureSolver"] = solver
     t0 = time.perf_counter()
     sim, s = D.dam_break(L=L, per_L=per, **extra)
@@ -135,14 +138,17 @@ def run_pysph(python: str, per: int):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--per", type=int, nargs="+", default=[20, 40, 60])
-    ap.add_argument("--solvers", nargs="+", default=["wcsph", "pcisph"])
+    ap.add_argument("--solvers", nargs="+", default=["wcsph", "pcisph"],
+                    choices=["wcsph", "pcisph", "wcsph-shift"])
     ap.add_argument("--h", type=float, nargs="+", default=[2.6])
+    ap.add_argument("--name", default="dam_break",
+                    help="stem of the files written to benchmarks/out/")
     ap.add_argument("--pysph", metavar="PYTHON", default=None,
                     help="also run PySPH's dam_break_2d with this interpreter (the peer)")
     a = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     results, curves = [], []
-    head = (f"{'solver':7} {'L/n':>5} {'H/dx':>5} {'fluid':>6} {'steps':>6} {'wall s':>8} "
+    head = (f"{'solver':11} {'L/n':>5} {'H/dx':>5} {'fluid':>6} {'steps':>6} {'wall s':>8} "
             f"{'c0':>6} {'max err T<=3':>12} {'T>=1.8':>7} {'dV %':>6}")
     print(head)
     for solver in a.solvers:
@@ -152,7 +158,7 @@ def main() -> None:
                 results.append(r)
                 curves += [dict(solver=solver, per_L=per, h_factor=hfac, T=T, Z=z, Z_exp=Z)
                            for T, z, Z in rows]
-                print(f"{solver:7} {per:>5} {hfac:>5} {r['fluid_particles']:>6} {r['steps']:>6} "
+                print(f"{solver:11} {per:>5} {hfac:>5} {r['fluid_particles']:>6} {r['steps']:>6} "
                       f"{r['wall_s']:>8.1f} {r['c0']:>6.2f} {r['max_err_pct']:>+11.1f}% "
                       f"{r['max_err_late_pct']:>+6.1f}% {r['volume_change_pct']:>+6.2f}",
                       flush=True)
@@ -165,16 +171,16 @@ def main() -> None:
             results.append(r)
             curves += [dict(solver="pysph", per_L=per, h_factor=2.6, T=T, Z=z, Z_exp=Z)
                        for T, z, Z in rows]
-            print(f"{'pysph':7} {per:>5} {2.6:>5} {r['fluid_particles']:>6} {r['steps']:>6} "
+            print(f"{'pysph':11} {per:>5} {2.6:>5} {r['fluid_particles']:>6} {r['steps']:>6} "
                   f"{r['wall_s']:>8.1f} {r['c0']:>6.2f} {r['max_err_pct']:>+11.1f}% "
                   f"{r['max_err_late_pct']:>+6.1f}%     -- {r['note']}", flush=True)
     for r in results:
         r.setdefault("note", "")
-    with open(os.path.join(OUT, "dam_break.csv"), "w", newline="") as fh:
+    with open(os.path.join(OUT, f"{a.name}.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(results[0]))
         w.writeheader()
         w.writerows(results)
-    with open(os.path.join(OUT, "dam_break_front.csv"), "w", newline="") as fh:
+    with open(os.path.join(OUT, f"{a.name}_front.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(curves[0]))
         w.writeheader()
         w.writerows(curves)
@@ -198,7 +204,7 @@ def main() -> None:
     ax.set_title("Dam break, every fluid key at its default")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(os.path.join(OUT, "dam_break.png"), dpi=120)
+    fig.savefig(os.path.join(OUT, f"{a.name}.png"), dpi=120)
 
 
 if __name__ == "__main__":

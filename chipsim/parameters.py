@@ -280,6 +280,12 @@ PARAMS: list[Param] = [
           "equation (noisy "
           "pressures, spray at free surfaces). 0: off. Not used with summation density or "
           "PCISPH.", "sph", minimum=0.0, new=True),
+    Param("particleShifting", "bool", "", False,
+          "Fluids with continuity density (WCSPH): after each step move every fluid particle "
+          "down the gradient of the particle concentration (Lind et al. 2012, dr = -2 h |v| "
+          "dt grad C; only along the surface at a free surface, none for spray, at most "
+          "0.1 h), its density carried with it. Keeps the particles evenly spread in "
+          "violent flows.", "sph", new=True),
     Param("hydrostaticStart", "bool", "", True,
           "Fluids with continuity density (WCSPH): a fluid body at rest that rests on a wall "
           "or solid starts with the density of its hydrostatic pressure rho0 g (y_top - y), "

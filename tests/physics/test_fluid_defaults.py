@@ -99,3 +99,20 @@ def test_still_tank_hydrostatic_and_flat():
     assert tops.max() - tops.min() < s
     counts = cKDTree(st.x[f]).query_ball_point(st.x[f], 1.5 * s, return_length=True) - 1
     assert counts.min() >= 2
+
+
+def test_dam_break_with_particle_shifting():
+    """The opt-in particle shifting (particleShifting, Lind et al. 2012) at L/20: the fluid
+    volume within 1 % over the dam break (issue 17; measured +0.35 %) and the front within
+    10 % of Martin & Moyce for every T <= 3 (measured: largest +9.7 % at T = 1.19; at L/40
+    +12 %, benchmarks/dam_break.py). Off by default: in the still tank it stirs the fluid near
+    the walls (first row +10 % of hydrostatic against +2.7 % without)."""
+    sim, s = D.dam_break(L=L, per_L=20, particleShifting=True)
+    assert sim.solver.shifting
+    area0 = D.fluid_area(sim, s)
+    rows = D.front_errors(sim, s, L, T_max=T_MAX)
+    for T, z, Z in rows:
+        assert z == pytest.approx(Z, rel=0.10), f"T = {T}: Z = {z:.3f}, experiment {Z}"
+    assert D.fluid_area(sim, s) == pytest.approx(area0, rel=0.01)
+    st = sim.state
+    assert st.x[~st.fixed, 1].min() > 0.0

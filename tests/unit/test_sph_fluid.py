@@ -308,3 +308,35 @@ def test_density_diffusion_smooths_a_checkerboard():
     c = st.x - st.x[fluid].mean(axis=0)
     inner = fluid & (np.abs(c[:, 0]) < 4e-3) & (np.abs(c[:, 1]) < 4e-3)
     assert np.all(D[inner] * sign[inner] < 0.0)
+
+
+def test_particle_shifting_directions():
+    """Lind et al. (2012) shifting: none inside a uniform lattice or at rest; at a free surface
+    only along the surface; a particle pushed towards a neighbour is shifted back, away from
+    the crowded side."""
+    from chipsim.solvers.sph import shifting as SH
+    sim = blob(n_fluid=(16, 12), wall=False, densityMethod="continuity", particleShifting=True)
+    st, sv = sim.state, sim.solver
+    assert sv.shifting and "particle shifting" in " ".join(sim.notes)
+    fluid = sv.role == FL.FLUID
+    st.v[:] = [0.3, 0.0]
+    sv._neighbours(st)
+    v = sv.verlet
+    dr = np.zeros_like(st.x)
+    args = (st.m, st.rho, sv.Vb, sv.role, sv.free, v.start, v.index, sv.kernel_codes[1], sv.H,
+            1e-4, dr)
+    SH.shifting_displacement(st.x, st.v, *args)
+    c = st.x - st.x[fluid].mean(axis=0)
+    inner = (np.abs(c[:, 0]) < 4e-3) & (np.abs(c[:, 1]) < 2e-3)
+    assert np.abs(dr[inner]).max() < 1e-12
+    top = fluid & (c[:, 1] > c[fluid, 1].max() - 1e-9) & (np.abs(c[:, 0]) < 4e-3)
+    assert np.abs(dr[top, 1]).max() < 1e-12                 # the surface's normal is y
+    # move one interior particle towards its right neighbour: it is shifted back to the left
+    i = int(np.flatnonzero(inner)[0])
+    st.x[i, 0] += 0.3e-3
+    sv._neighbours(st)
+    SH.shifting_displacement(st.x, st.v, *args)
+    assert dr[i, 0] < 0.0 and abs(dr[i, 1]) < 1e-3 * abs(dr[i, 0])
+    st.v[:] = 0.0
+    SH.shifting_displacement(st.x, st.v, *args)
+    assert not dr.any()

@@ -54,6 +54,7 @@ from chipsim.solvers.sph import contact as C
 from chipsim.solvers.sph import density_diffusion as DD
 from chipsim.solvers.sph import fluid as FL
 from chipsim.solvers.sph import kernels as K
+from chipsim.solvers.sph import shifting as SH
 from chipsim.solvers.sph.fluid import FLUID, SOLID, WALL
 from chipsim.solvers.sph.solid import make_solid_model
 from chipsim.solvers.sph.parallel import SERIAL_BELOW, set_work, twin
@@ -280,6 +281,8 @@ class SPHSolver(Solver):
         # delta-SPH density diffusion: weakly compressible with continuity density only
         self.delta = float(spec["densityDiffusion"]) if self.continuity and not self.pcisph \
             else 0.0
+        # particle shifting (Lind et al. 2012): weakly compressible with continuity density
+        self.shifting = bool(spec["particleShifting"]) and self.continuity and not self.pcisph
         self.collisions = False
         if self.has_fluid:
             self._init_fluid(state, resume)
@@ -407,6 +410,7 @@ class SPHSolver(Solver):
         self.drho = np.zeros(n)
         self.rho_old = np.zeros(n)
         self.rho_grad = np.zeros((n, state.dim))
+        self.shift = np.zeros((n, state.dim))
         if "sph_drho" not in state.extra or not resume:
             state.extra["sph_drho"] = np.zeros(n)
         self._first_fluid_step = not resume
@@ -438,6 +442,7 @@ class SPHSolver(Solver):
             + ", ".join(f"{self.c0[k]:.4g}" for k in np.unique(state.material[fluid])) + " m/s"
             + (f"; density diffusion delta = {self.delta:g} (Antuono et al. 2010)"
                if self.delta > 0.0 else "")
+            + ("; particle shifting (Lind et al. 2012)" if self.shifting else "")
             + ("; boundary-particle collisions (seed 4.2)" if self.collisions else "")
             + (f"; wall volumes x {self.gamma:.3f} (flat-wall calibration)"
                if getattr(self, "gamma", None) is not None else ""))
@@ -592,6 +597,12 @@ class SPHSolver(Solver):
             # corrector: rho(t + dt) = rho(t) + dt drho/dt(x(t + dt), v(t + dt/2))
             FL.correct_density(state.rho, self.rho_old, state.extra["sph_drho"], self.drho,
                                self.role, state.dt)
+            if self.shifting:
+                v = self.verlet
+                SH.shifting_displacement(state.x, state.v, state.m, state.rho, self.Vb,
+                                         self.role, self.free, v.start, v.index,
+                                         self.kernel_codes[1], self.H, state.dt, self.shift)
+                SH.apply_shift(state.x, state.rho, self.rho_grad, self.shift, self.role)
         if self.solid_model is not None:
             self.solid_model.post_step(state)
 
