@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Set up everything ChipSim needs on a fresh Debian machine with only Python, then run a job.
-#   bash dev.sh demo   - run the shipped default project headless and print where the outputs are
+#   bash dev.sh demo   - the desktop application on the default project (a short cut); without a
+#                        display the same run headless, with frames and a screenshot
 #   bash dev.sh test   - run the whole test suite (GUI tests in a real X server under Xvfb)
 #   bash dev.sh lint   - ruff (configuration in pyproject.toml)
 #   bash dev.sh setup  - only the set-up below
@@ -70,10 +71,23 @@ setup_python() {
 
 case "${1:-}" in
     demo)
+        # with a display: the desktop application on the default project (a short AISI 1045
+        # cut); without one (or CHIPSIM_DEMO_HEADLESS=1): the same project headless, with its
+        # frames, states and a screenshot (the last frame) in out/default
         install_debian_packages
         setup_python
         shift
-        .venv/bin/chipsim run projects/default.json --out out/default "$@"
+        if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ] && [ "${CHIPSIM_DEMO_HEADLESS:-0}" != "1" ] \
+                && .venv/bin/python -c 'import PySide6.QtWidgets, OpenGL' >/dev/null 2>&1; then
+            .venv/bin/chipsim gui projects/default.json "$@"
+        else
+            .venv/bin/chipsim run projects/default.json --out out/default "$@"
+            last=$(ls out/default/frames/frame_*.png 2>/dev/null | tail -n 1 || true)
+            if [ -n "$last" ]; then
+                cp "$last" out/default/screenshot.png
+                say "screenshot: out/default/screenshot.png; replay the run: chipsim gui out/default"
+            fi
+        fi
         ;;
     test)
         install_debian_packages
