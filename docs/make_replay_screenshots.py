@@ -20,11 +20,13 @@ import json
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "docs"))
+from make_screenshots import wait  # noqa: E402  (the event loop until a condition holds)
+
 DOCS = ROOT / "docs"
 RUN = ROOT / "out" / "readme_cut"
 #: the 3D slice of ``benchmarks/cutting.py`` (case 'slice'): tool and mirror planes in 3D
@@ -48,15 +50,6 @@ def make_run() -> None:
                     "3000", "--out", str(RUN), "--quiet"], check=True, cwd=ROOT,
                    env={**os.environ, "NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS",
                                                                           "1")})
-
-
-def wait(app, cond, timeout=300.0):
-    t0 = time.perf_counter()
-    while not cond():
-        app.processEvents()
-        time.sleep(0.005)
-        if time.perf_counter() - t0 > timeout:
-            raise TimeoutError("timed out")
 
 
 def main() -> int:
