@@ -81,6 +81,17 @@ class BlowUpError(SimulationError):
     exit_code = 3
 
 
+def _planned_bodies(spec, state) -> list:
+    """The bodies of a state that came without them (an older state file, a hand-made state):
+    the project's scene re-planned (``chipsim.generator.scenes.bodies_from_plan``, plan ``k``
+    is state body ``k``); none where the project has no scene to plan."""
+    from chipsim.generator.scenes import bodies_from_plan
+    try:
+        return bodies_from_plan(spec, state)
+    except Exception:                               # noqa: BLE001 - a state without a scene
+        return []
+
+
 class Simulation:
     """A scene in time: ``state`` (arrays), ``solver``, ``spec`` (the validated project)."""
 
@@ -88,9 +99,12 @@ class Simulation:
                  solver: str | None = None):
         self.spec = spec
         self.state = state
-        self.bodies = bodies or []
+        # the scene's bodies with their shapes (Scene.bodies, or the state file's); the
+        # solvers take the rigid surfaces from them
+        self.bodies = list(bodies) if bodies else _planned_bodies(spec, state)
         self.solver_name, cls, note = solver_for(spec, solver)
         self.solver = cls()
+        self.solver.bodies = self.bodies
         self.solver.init(state, spec, resume=resume)
         self.notes = ([note] if note else []) + list(self.solver.notes) + list(spec.warnings)
         self._dt_warned = False
@@ -147,21 +161,13 @@ class Simulation:
     # --- bodies and the forces on them ----------------------------------------------------------
 
     def _body_table(self) -> tuple[list[str], list[str]]:
-        """(names, roles) by state body index, from the scene (or, for a state loaded from a
-        file, the project's scene plan: the same order); names made unique (``tool``,
-        ``tool2``)."""
+        """(names, roles) by state body index, from the scene's bodies (``self.bodies``);
+        names made unique (``tool``, ``tool2``)."""
         cached = getattr(self, "_bodies_cache", None)
         if cached is not None:
             return cached
         nbody = int(self.state.body.max()) + 1 if self.state.n else 0
-        if self.bodies:
-            raw = [(b.name, b.role) for b in self.bodies]
-        else:
-            try:
-                from chipsim.generator.scenes import plan_scene
-                raw = [(p.name, p.role) for p in plan_scene(self.spec)]
-            except Exception:                       # noqa: BLE001 - names are a convenience
-                raw = []
+        raw = [(b.name, b.role) for b in self.bodies]
         if len(raw) < nbody:
             raw += [(f"body{k}", "body") for k in range(len(raw), nbody)]
         names, seen = [], set()
@@ -417,13 +423,18 @@ class Simulation:
         """Write the full state (arrays, pair state, time, step, dt, project) atomically."""
         from chipsim.io.hdf5_state import save_state
         meta = {"solver": self.solver_name, "chipsim_version": __version__}
-        save_state(path, self.state, self.spec.to_dict(), meta)
+        save_state(path, self.state, self.spec.to_dict(), meta,
+                   bodies=[b.to_json() for b in self.bodies])
         return Path(path)
 
     @classmethod
     def load(cls, path) -> Simulation:
         """Resume from a state file; continuing gives the same arrays as an unbroken run."""
+        from chipsim.generator.scenes import BodyInfo
         from chipsim.io.hdf5_state import load_state
-        state, spec_dict, meta = load_state(path)
+        state, spec_dict, meta, saved = load_state(path, with_bodies=True)
         spec = parse_project(spec_dict, source=str(path))
-        return cls(spec, state, resume=True, solver=meta.get("solver"))
+        # the bodies with their geometry as saved; a file written before it kept them:
+        # re-planned from its project (_planned_bodies)
+        bodies = [BodyInfo.from_json(b, dim=spec.dim) for b in saved] if saved else None
+        return cls(spec, state, bodies=bodies, resume=True, solver=meta.get("solver"))

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from chipsim.generator.geometry import Shape, Shell
 from chipsim.generator.sampling import sample
+from chipsim.geometry.shapes import Shape, Shell
 from chipsim.neighbors import find_pairs
 
 __all__ = ["estimate_normals", "surface_particles"]

@@ -42,7 +42,7 @@ import math
 import numpy as np
 
 from chipsim.errors import did_you_mean
-from chipsim.generator.geometry import Shape
+from chipsim.geometry.shapes import Shape
 
 __all__ = ["LATTICES", "sample", "lattice_volume", "particle_volumes", "lattice_origin",
            "estimate_count"]

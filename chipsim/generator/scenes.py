@@ -20,14 +20,22 @@ import numpy as np
 
 from chipsim.errors import ProjectError
 from chipsim.generator.boundary import estimate_normals
-from chipsim.generator.csg_json import shape_from_json
-from chipsim.generator.geometry import Box, Difference, Intersection, Ripple, Shell, Wedge
 from chipsim.generator.sampling import (
     estimate_count,
     lattice_origin,
     lattice_volume,
     particle_volumes,
     sample,
+)
+from chipsim.geometry.csg_json import shape_from_json, shape_to_json
+from chipsim.geometry.shapes import (
+    Box,
+    Difference,
+    Intersection,
+    Ripple,
+    Shape,
+    Shell,
+    Wedge,
 )
 from chipsim.materials import NO_MATERIAL
 from chipsim.state import State
@@ -49,7 +57,10 @@ class BodyPlan:
 
 @dataclass
 class BodyInfo:
-    """A sampled body: which particles (a slice of the state) it owns."""
+    """A sampled body: which particles (a slice of the state) it owns, and its shape (the CSG
+    tree it was sampled from, ``chipsim.geometry.shapes``). The solvers take the rigid
+    surfaces from these shapes (``chipsim.solvers.contact.RigidSurfaces.build``); the state
+    file keeps them as JSON (``to_json`` / ``from_json``, ``chipsim.io.hdf5_state``)."""
 
     name: str
     material: str
@@ -58,6 +69,23 @@ class BodyInfo:
     count: int
     fixed: bool
     boundary: bool
+    shape: Shape | None = None
+
+    def to_json(self) -> dict:
+        """The body as a JSON-ready dict (the shape as its CSG tree, or None)."""
+        return {"name": self.name, "material": self.material, "role": self.role,
+                "start": int(self.start), "count": int(self.count), "fixed": bool(self.fixed),
+                "boundary": bool(self.boundary),
+                "geometry": None if self.shape is None else shape_to_json(self.shape)}
+
+    @classmethod
+    def from_json(cls, obj: dict, dim: int | None = None) -> BodyInfo:
+        """Inverse of ``to_json``."""
+        geometry = obj.get("geometry")
+        shape = None if geometry is None else shape_from_json(geometry, key="bodies.geometry",
+                                                              dim=dim)
+        return cls(str(obj["name"]), str(obj["material"]), str(obj["role"]), int(obj["start"]),
+                   int(obj["count"]), bool(obj["fixed"]), bool(obj["boundary"]), shape)
 
 
 @dataclass
@@ -209,6 +237,18 @@ def plan_scene(spec) -> list[BodyPlan]:
 # size and memory
 # ----------------------------------------------------------------------------------------------
 
+def bodies_from_plan(spec, state: State) -> list[BodyInfo]:
+    """The bodies of ``state`` re-planned from ``spec`` (``plan_scene``; body ``k`` of the
+    state is plan ``k``): for a state file written before the file kept the bodies. ``start``
+    and ``count``: the first particle and the number of particles of body ``k`` now."""
+    bodies = []
+    for k, p in enumerate(plan_scene(spec)):
+        mine = np.flatnonzero(state.body == k)
+        bodies.append(BodyInfo(p.name, p.material, p.role, int(mine[0]) if mine.size else 0,
+                               int(mine.size), p.fixed or p.boundary, p.boundary, p.shape))
+    return bodies
+
+
 def neighbours_per_particle(spec) -> float:
     """Expected neighbours within the smoothing length h on the lattice: V_h / V_particle."""
     h, d = spec["smoothingLength"], spec.dim
@@ -300,7 +340,7 @@ def build_scene(spec, force: bool = False) -> Scene:
         if p.boundary and x.shape[0] > d:
             state.normal[sl] = estimate_normals(x, 2.0 * s, inside_hint=p.shape)
         bodies.append(BodyInfo(p.name, p.material, p.role, start, x.shape[0],
-                               p.fixed or p.boundary, p.boundary))
+                               p.fixed or p.boundary, p.boundary, p.shape))
         start += x.shape[0]
     if spec.family == "CUTTING":
         _clamp_workpiece(spec, state, bodies[0])

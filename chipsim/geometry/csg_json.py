@@ -35,7 +35,7 @@ import json
 import math
 
 from chipsim.errors import ProjectError, did_you_mean
-from chipsim.generator import geometry as g
+from chipsim.geometry import shapes as g
 
 __all__ = ["shape_from_json", "shape_to_json", "SHAPE_NAMES"]
 

@@ -27,7 +27,7 @@ Conventions
     about the given axis (right-hand rule). All rotate about ``center`` (default: the origin).
 
 Operators: ``a | b`` is ``Union(a, b)``, ``a & b`` is ``Intersection(a, b)``, ``a - b`` is
-``Difference(a, b)``. Shapes are immutable; ``chipsim.generator.csg_json`` reads and writes them
+``Difference(a, b)``. Shapes are immutable; ``chipsim.geometry.csg_json`` reads and writes them
 as JSON trees.
 """
 
@@ -193,7 +193,7 @@ class Shape:
         raise NotImplementedError
 
     def to_json(self) -> dict:  # pragma: no cover - abstract
-        """The shape as a JSON-ready CSG tree (see ``chipsim.generator.csg_json``)."""
+        """The shape as a JSON-ready CSG tree (see ``chipsim.geometry.csg_json``)."""
         raise NotImplementedError
 
     # operators and conveniences

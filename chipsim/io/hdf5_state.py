@@ -14,6 +14,12 @@ Layout of a file (format ``chipsim-state``, version 1)::
     /rigid/<name>           rigid-body arrays (tool position...), any shape
     /spec                   the project spec, ``json.dumps(spec, sort_keys=True)`` (string)
     /meta                   free-form metadata as a JSON string (run log, host, ...)
+    /bodies                 optional: the scene's bodies by state body index as a JSON list
+                            (``chipsim.generator.scenes.BodyInfo.to_json``: name, material,
+                            role, start, count, fixed, boundary and ``geometry``, the CSG tree
+                            of ``chipsim.geometry.csg_json``); the rigid surfaces come from it.
+                            A file without it (written before it existed) still loads:
+                            ``Simulation.load`` re-plans the bodies from ``/spec``.
 
 Every array dataset carries a ``crc32`` attribute (CRC-32 of its bytes), checked on load, so a
 damaged file is refused instead of resuming from wrong numbers.
@@ -143,10 +149,12 @@ def _as_storable(kind: str, name: str, value: Any) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------
 
 def save_state(path: str | os.PathLike, state: State, spec: dict,
-               meta: dict | None = None, *, compression: str | None = None) -> Path:
+               meta: dict | None = None, *, compression: str | None = None,
+               bodies: list | None = None) -> Path:
     """Write ``state``, the project ``spec`` and ``meta`` to the HDF5 file ``path``, atomically.
 
     ``spec`` and ``meta`` must be JSON-serialisable dicts (``meta`` defaults to ``{}``).
+    ``bodies``: the scene's bodies as a JSON-serialisable list (``/bodies``); None writes none.
     ``compression`` is ``None`` (default, fastest), ``"gzip"`` or ``"lzf"``; all are lossless.
     Raises ``ValueError``/``TypeError`` for a state whose arrays disagree or cannot be stored
     (nothing is written then). Returns ``path`` as a ``Path``.
@@ -161,6 +169,9 @@ def save_state(path: str | os.PathLike, state: State, spec: dict,
         raise TypeError(f"meta must be a dict, got {type(meta).__name__}")
     spec_json = json.dumps(spec, sort_keys=True)
     meta_json = json.dumps(meta, sort_keys=True)
+    if bodies is not None and not isinstance(bodies, list):
+        raise TypeError(f"bodies must be a list, got {type(bodies).__name__}")
+    bodies_json = None if bodies is None else json.dumps(bodies, sort_keys=True)
 
     particles = {}
     for name in CORE_FIELDS:
@@ -231,6 +242,8 @@ def save_state(path: str | os.PathLike, state: State, spec: dict,
 
             put_text(f, "spec", spec_json)
             put_text(f, "meta", meta_json)
+            if bodies_json is not None:
+                put_text(f, "bodies", bodies_json)
     return path
 
 
@@ -353,7 +366,7 @@ def _json(f: h5py.File, path: Path, key: str, required: bool, kind: type) -> Any
     return value
 
 
-def _read(f: h5py.File, path: Path) -> tuple[State, dict, dict]:
+def _read(f: h5py.File, path: Path, with_bodies: bool = False) -> tuple:
     _check_header(f, path)
     time = _attr(f, path, "time")
     step = _attr(f, path, "step")
@@ -398,6 +411,9 @@ def _read(f: h5py.File, path: Path) -> tuple[State, dict, dict]:
     state = State(dim=int(dim), material_names=material_names, **particles,
                   time=float(time), step=int(step), dt=float(dt),
                   extra=extra, pairs=pairs, rigid=rigid)
+    if with_bodies:
+        bodies = _json(f, path, "bodies", required=False, kind=list) if "bodies" in f else None
+        return state, spec, meta, bodies
     return state, spec, meta
 
 
@@ -414,15 +430,17 @@ def _guarded(path: Path, reader):
                              f"({type(err).__name__}: {err})") from None
 
 
-def load_state(path: str | os.PathLike) -> tuple[State, dict, dict]:
-    """Read a state file written by :func:`save_state`: ``(state, spec, meta)``.
+def load_state(path: str | os.PathLike, with_bodies: bool = False) -> tuple:
+    """Read a state file written by :func:`save_state`: ``(state, spec, meta)``, and with
+    ``with_bodies`` ``(state, spec, meta, bodies)``, ``bodies`` the saved list or None for a
+    file without ``/bodies``.
 
     Every array comes back with the dtype, shape and bytes it was saved with; ``time``, ``dt``
     (float) and ``step`` (int) are exact. Raises :class:`StateFileError`, with a message that
     starts with the file name, for a missing, foreign (not HDF5, or HDF5 without
     ``format = "chipsim-state"``), truncated, newer-version or inconsistent file.
     """
-    return _guarded(Path(path), _read)
+    return _guarded(Path(path), lambda f, p: _read(f, p, with_bodies))
 
 
 def _read_header(f: h5py.File, path: Path) -> dict:

@@ -2,7 +2,7 @@
 
 Fixed rigid bodies (floors, walls, the cutting tool; project key ``rigidSurfaces``) act on the
 free solid particles through the signed distance ``phi(x)`` of their CSG shape
-(``chipsim.generator.geometry``) instead of through their particles (seed 7.5.2: tool particles
+(``chipsim.geometry.shapes``) instead of through their particles (seed 7.5.2: tool particles
 snag and lose energy). The body moves rigidly with the prescribed velocity of its (fixed)
 particles, ``x_body(t) = x_body(0) + offset(t)``, ``offset += v_body dt`` in every drift
 (``state.rigid["offset"]``, saved with the state).
@@ -105,7 +105,7 @@ import numpy as np
 from numba import njit, prange
 
 from chipsim.errors import ProjectError
-from chipsim.generator import geometry as G
+from chipsim.geometry import shapes as G
 from chipsim.solvers.sph.parallel import twin
 
 # program op codes
@@ -840,28 +840,34 @@ class RigidSurfaces:
     # --- construction -------------------------------------------------------------------------
 
     @classmethod
-    def build(cls, spec, state, eligible=None) -> "RigidSurfaces | None":
+    def build(cls, spec, state, bodies, eligible=None) -> "RigidSurfaces | None":
         """The rigid surfaces of the scene when ``rigidSurfaces`` asks for them, else None.
 
-        Surfaces are the fixed (or boundary) bodies whose material kind is "rigid"
-        (``chipsim.generator.scenes.plan_scene`` order = ``state.body``). ``eligible``: the
-        particles they act on (default: free particles of materials that are not fluids, with
-        E > 0, outside the surface bodies).
+        ``bodies``: the scene's bodies by state body index (``Scene.bodies``, passed on by
+        ``Simulation``; anything with ``name``, ``material``, ``role``, ``fixed``, ``boundary``
+        and ``shape``, a ``chipsim.geometry.shapes.Shape``). Surfaces are the fixed (or
+        boundary) bodies whose material kind is "rigid". ``eligible``: the particles they act
+        on (default: free particles of materials that are not fluids, with E > 0, outside the
+        surface bodies).
         """
         if not wants_surfaces(spec):
             return None
-        from chipsim.generator.scenes import plan_scene
-        plans = plan_scene(spec)
+        plans = list(bodies or ())
         nbody = int(state.body.max()) + 1 if state.n else 0
         if nbody > len(plans):
-            raise ProjectError(f"the state has {nbody} bodies, the project's scene "
-                               f"{len(plans)}: rigid surfaces need the scene of the project",
-                               key="rigidSurfaces", source=spec.source)
+            raise ProjectError(f"the state has {nbody} bodies, the scene {len(plans)}: rigid "
+                               "surfaces need the scene's bodies", key="rigidSurfaces",
+                               source=spec.source)
         bodies = [k for k, p in enumerate(plans)
                   if (p.fixed or p.boundary) and spec.materials[p.material].kind == "rigid"
                   and np.any(state.body == k)]
         if not bodies:
             return None
+        shapeless = [plans[k].name for k in bodies if getattr(plans[k], "shape", None) is None]
+        if shapeless:
+            raise ProjectError(f"body '{shapeless[0]}' has no shape: rigid surfaces need the "
+                               "scene's bodies with their geometry", key="rigidSurfaces",
+                               source=spec.source)
         if eligible is None:
             mats = [spec.materials[n] for n in state.material_names]
             ok_mat = np.array([m.kind != "fluid" and m.youngsModulus > 0 for m in mats])

@@ -21,7 +21,8 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[2] / "chipsim"
-CORE = ("chipsim.solvers", "chipsim.generator", "chipsim.neighbors", "chipsim.io")
+CORE = ("chipsim.solvers", "chipsim.generator", "chipsim.neighbors", "chipsim.io",
+        "chipsim.geometry")
 CORE_FORBIDDEN = ("PySide6", "OpenGL", "chipsim.render", "chipsim.gui")
 
 
@@ -108,3 +109,24 @@ def test_gui_imports_no_kernels_and_no_numba():
                                           and name.rsplit(".", 1)[-1].endswith("kernels")):
                 bad.append(f"{m} -> {name}")
     assert not bad, "the GUI imports kernels:\n" + "\n".join(bad)
+
+
+def test_geometry_is_a_leaf_package():
+    """``chipsim.geometry`` (CSG shapes and their JSON) imports nothing of ChipSim but itself
+    and ``chipsim.errors``: the generator and the solvers both use it."""
+    modules = [m for m in MODULES if _within(m, "chipsim.geometry")]
+    assert "chipsim.geometry.shapes" in modules and "chipsim.geometry.csg_json" in modules
+    bad = [f"{m} -> {name}" for m in modules for name in direct_imports(m)
+           if _within(name, "chipsim") and not _within(name, "chipsim.geometry")
+           and name not in ("chipsim", "chipsim.errors")]
+    assert not bad, "chipsim.geometry is not a leaf:\n" + "\n".join(bad)
+
+
+def test_solvers_import_nothing_of_the_generator():
+    """The rigid surfaces come from the scene's bodies, not from re-planning the project:
+    no solver module names ``chipsim.generator`` in an import statement (shapes come from
+    ``chipsim.geometry``)."""
+    modules = [m for m in MODULES if _within(m, "chipsim.solvers")]
+    bad = [f"{m} -> {name}" for m in modules for name in direct_imports(m)
+           if _within(name, "chipsim.generator")]
+    assert not bad, "the solvers import the generator:\n" + "\n".join(bad)

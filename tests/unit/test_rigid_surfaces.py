@@ -198,11 +198,9 @@ def brute_force(sim, dt):
     f = np.zeros((n, 3))
     F = np.zeros((rs.nb, 3))
     M = np.zeros((rs.nb, 3))
-    from chipsim.generator.scenes import plan_scene
-    plans = plan_scene(sim.spec)
     kfac, zeta = sim.spec["contactStiffness"], sim.spec["contactDamping"]
     for b, k in enumerate(rs.bodies):
-        shape = plans[k].shape
+        shape = sim.bodies[k].shape                 # the scene's body (Scene.bodies)
         off = rs.offset[b, :d]
         for i in np.flatnonzero(rs.eligible):
             p = st.x[i] - off

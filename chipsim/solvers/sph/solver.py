@@ -200,7 +200,7 @@ class SPHSolver(Solver):
         self.V = np.ascontiguousarray(state.m / self.rho0[mat])
         self.has_fluid = bool(np.any((role == FLUID) & self.free))
         # fixed rigid bodies as implicit surfaces (key rigidSurfaces), before the solid model
-        self.surfaces = RigidSurfaces.build(spec, state)
+        self.surfaces = RigidSurfaces.build(spec, state, getattr(self, "bodies", ()))
 
         # fluid sound speed and solid P-wave speed per material
         c0 = np.zeros(len(mats))

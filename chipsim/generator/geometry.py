@@ -1,0 +1,8 @@
+"""Moved to ``chipsim.geometry.shapes`` (the leaf geometry package that the generator and the
+solvers share); this name stays so that old imports keep working: it *is* that module."""
+
+import sys
+
+from chipsim.geometry import shapes as _moved
+
+sys.modules[__name__] = _moved
