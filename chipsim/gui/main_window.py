@@ -40,6 +40,7 @@ from PySide6.QtWidgets import (
     QGroupBox,
     QHBoxLayout,
     QLabel,
+    QLineEdit,
     QListWidget,
     QListWidgetItem,
     QMainWindow,
@@ -103,6 +104,8 @@ class MainWindow(QMainWindow):
     #: was shown (its state in the view, or its frame)
     replay_opened = Signal(object)
     replay_shown = Signal(int)
+    #: (message) a typed colour range was refused (the view keeps its range)
+    range_refused = Signal(str)
 
     def __init__(self, renderer: str = "auto", settings: QSettings | None = None,
                  batch_seconds: float = 0.05, interactive_errors: bool = True):
@@ -271,6 +274,40 @@ class MainWindow(QMainWindow):
         self.global_range = QCheckBox("global min/max")
         self.global_range.toggled.connect(self._on_range_mode)
         form.addRow("", self.global_range)
+        # a fixed colour range the user types, per attribute, in the attribute's unit; an
+        # empty field keeps that end automatic (local or global)
+        self.fixed_ranges: dict[str, tuple[float | None, float | None]] = {}
+        range_row = QHBoxLayout()
+        self.range_min = QLineEdit()
+        self.range_max = QLineEdit()
+        for edit, end in ((self.range_min, "min"), (self.range_max, "max")):
+            edit.setPlaceholderText(f"{end}: auto")
+            edit.setToolTip(f"the colour map's {end} in the attribute's unit (Return fixes "
+                            "it; empty: automatic, local or global); values beyond it take "
+                            "the colour of the end")
+            edit.setMinimumWidth(60)
+            edit.returnPressed.connect(self.apply_fixed_range)
+        self.range_unit = QLabel("")
+        range_row.addWidget(self.range_min, 1)
+        range_row.addWidget(QLabel("to"))
+        range_row.addWidget(self.range_max, 1)
+        range_row.addWidget(self.range_unit)
+        form.addRow("Fixed range", range_row)
+        range_buttons = QHBoxLayout()
+        self.range_fix = QPushButton("Fix range")
+        self.range_fix.setToolTip("colour over the typed min and max (Return in a field)")
+        self.range_fix.clicked.connect(self.apply_fixed_range)
+        self.range_auto = QPushButton("Auto")
+        self.range_auto.setToolTip("empty both fields: the automatic range again")
+        self.range_auto.clicked.connect(lambda: self.set_fixed_range("", ""))
+        range_buttons.addWidget(self.range_fix)
+        range_buttons.addWidget(self.range_auto)
+        form.addRow("", range_buttons)
+        self.range_message = QLabel("")
+        self.range_message.setWordWrap(True)
+        self.range_message.setStyleSheet("color: #d9534f")
+        self.range_message.hide()
+        form.addRow("", self.range_message)
         self.vector_field = QCheckBox("vector field")
         self.vector_field.toggled.connect(lambda on: self.view.update_settings(vector_field=on))
         form.addRow("", self.vector_field)
@@ -622,7 +659,8 @@ class MainWindow(QMainWindow):
         self.replay_slider.blockSignals(False)
         self.replay_bar.show()
         self._replay_info = info
-        self.plotter.load_run(info["source"], info["dim"])   # the run's own series, a cursor
+        # the run's own series (F'c and F't in a cutting scene), a cursor at the step shown
+        self.plotter.load_run(info["source"], info["dim"], info.get("cutting"))
         self.out_folder = Path(info["source"])
         self._add_recent(info["source"])
         self.setWindowTitle(f"ChipSim - replay {Path(info['source']).name} ("
@@ -826,7 +864,8 @@ class MainWindow(QMainWindow):
         if self.replay_index is not None:
             self._leave_replay()
         self.info = info
-        self.plotter.loaded(snapshot, keep_history=info["kind"] == "state")
+        self.plotter.loaded(snapshot, keep_history=info["kind"] == "state",
+                            cutting=info.get("cutting"))
         self.view.reset_ranges()
         if info["source"]:
             self._add_recent(info["source"])
@@ -1035,7 +1074,85 @@ class MainWindow(QMainWindow):
 
     def _on_attribute(self, name: str) -> None:
         if name:
-            self.view.update_settings(attribute=name)
+            vmin, vmax = self.fixed_ranges.get(name, (None, None))
+            self.view.update_settings(attribute=name, vmin=vmin, vmax=vmax)
+            self._show_fixed_range(name)
+
+    # --- fixed colour ranges ------------------------------------------------------------------
+
+    def _range_unit(self, name: str) -> str:
+        if self.snapshot is None or not name:
+            return ""
+        from chipsim.render.labels import attribute_label
+        return attribute_label(self.snapshot, name)[1]
+
+    def _show_fixed_range(self, name: str) -> None:
+        """The fields show the fixed ends of attribute ``name`` (empty: automatic), its unit;
+        off for materials (categories have no range)."""
+        vmin, vmax = self.fixed_ranges.get(name, (None, None))
+        for edit, v in ((self.range_min, vmin), (self.range_max, vmax)):
+            edit.setText("" if v is None else f"{v:.10g}")
+        unit = self._range_unit(name)
+        self.range_unit.setText(f"[{unit}]" if unit else "")
+        scalar = bool(name) and name != "material" and (
+            self.snapshot is None or self.snapshot.kind(name) != "category")
+        for w in (self.range_min, self.range_max, self.range_fix, self.range_auto):
+            w.setEnabled(scalar)
+        self.range_message.hide()
+
+    def set_fixed_range(self, vmin="", vmax="") -> bool:
+        """Type ``vmin`` and ``vmax`` (numbers or texts; "" or None: automatic) into the range
+        fields and fix them, as Return does. Returns whether the range was taken."""
+        for edit, v in ((self.range_min, vmin), (self.range_max, vmax)):
+            edit.setText("" if v is None else str(v))
+        return self.apply_fixed_range()
+
+    def apply_fixed_range(self) -> bool:
+        """Fix the colour range of the current attribute to the fields' numbers (an empty
+        field: that end automatic). An entry that is not a finite number, or min >= max, is
+        refused with a message under the fields and in the status bar; the view keeps its
+        range. Returns whether the range was taken."""
+        name = self.attribute()
+        unit = self._range_unit(name)
+        ends = []
+        for edit, end in ((self.range_min, "min"), (self.range_max, "max")):
+            text = edit.text().strip()
+            if not text:
+                ends.append(None)
+                continue
+            try:
+                value = float(text)
+            except ValueError:
+                return self._refuse_range(f"{end} {text!r} is not a number")
+            if value != value or value in (float("inf"), float("-inf")):
+                return self._refuse_range(f"{end} {text!r} is not a finite number")
+            ends.append(value)
+        vmin, vmax = ends
+        if vmin is not None and vmax is not None and not vmin < vmax:
+            u = f" {unit}" if unit else ""
+            return self._refuse_range(f"min {vmin:g}{u} must be below max {vmax:g}{u}")
+        if vmin is None and vmax is None:
+            self.fixed_ranges.pop(name, None)
+        else:
+            self.fixed_ranges[name] = (vmin, vmax)
+        self.range_message.hide()
+        self.view.update_settings(vmin=vmin, vmax=vmax)
+        if vmin is None and vmax is None:
+            self.statusBar().showMessage("colour range: automatic", 5000)
+        else:
+            lo = "auto" if vmin is None else f"{vmin:g}"
+            hi = "auto" if vmax is None else f"{vmax:g}"
+            self.statusBar().showMessage(f"colour range fixed: {lo} to {hi} {unit}".rstrip(),
+                                         5000)
+        return True
+
+    def _refuse_range(self, why: str) -> bool:
+        message = f"colour range refused: {why}; the view keeps its range"
+        self.range_message.setText(message)
+        self.range_message.show()
+        self.statusBar().showMessage(message, 8000)
+        self.range_refused.emit(message)
+        return False
 
     def _fill_shown(self, snapshot, bodies) -> None:
         """The Show list: every body, then every material, ticked unless hidden before (a

@@ -7,6 +7,12 @@ Three charts over simulated time, one snapshot per point:
     snapshots,
   - kinetic and elastic energy [J] (``Simulation.energy()``),
   - maximum speed of the free particles [m/s].
+In cutting scenes (sceneType ``*_CUTTING``, ``set_cutting``) the force chart shows the cutting
+force F'c and the thrust force F't per width [N/mm] instead of Fx, Fy, |F|
+(``chipsim.analysis.cutting.CuttingSetup.per_width`` of the tool force; in 2D the force is per
+metre of depth, so per width means per mm of depth); ``series`` and ``force_rows`` keep them as
+``cutting_force`` and ``thrust_force``.
+
 A chart whose quantity the solver does not provide says so instead of drawing zeros; a chart
 with a single point shows that point and its time (no made-up time axis), one with none says
 it waits for the first step.
@@ -40,7 +46,11 @@ FORCE_TITLE_2D = "force on the tool per depth [N/mm]"
 ENERGY_TITLE_2D = "energy per depth [J/m]"
 MAX_POINTS = 20000
 LABELS = {"force_abs": "|F|", "force_x": "Fx", "force_y": "Fy", "kinetic": "kinetic",
-          "elastic": "elastic"}
+          "elastic": "elastic", "cutting_force": "F'c", "thrust_force": "F't"}
+#: the force chart of a cutting scene: F'c and F't per width (CuttingSetup.per_width)
+CUTTING_LINES = [("cutting_force", "#e0524a"), ("thrust_force", "#56b05c")]
+CUTTING_TITLE = "cutting force F'c and thrust force F't per width [N/mm]"
+CUTTING_TITLE_2D = "cutting force F'c and thrust force F't per mm of depth [N/mm]"
 
 
 def _fmt(v: float) -> str:
@@ -73,7 +83,53 @@ class Plotter(QWidget):
         self._scene = None
         #: the scene's dimension: 2D forces are per unit depth, drawn in N/mm
         self.dim = 3
+        #: a cutting scene's geometry (CuttingSetup): the force chart shows F'c and F't
+        self.cutting = None
         self.update()
+
+    def set_cutting(self, setup) -> None:
+        """The cutting geometry of the scene (``CuttingSetup``, None: not a cutting scene):
+        the force chart shows F'c and F't per width (``setup.per_width``) of the tool force,
+        stored as ``cutting_force`` and ``thrust_force`` [N/mm] in ``series`` and
+        ``force_rows`` beside Fx and Fy."""
+        self.cutting = setup
+        for store, fx, fy in ((self.series, "force_x", "force_y"),
+                              (self.force_rows, "force_x", "force_y")):
+            if setup is None:
+                store.pop("cutting_force", None)
+                store.pop("thrust_force", None)
+                continue
+            pairs = [self._per_width(a, b) for a, b in zip(store[fx], store[fy])]
+            store["cutting_force"] = [c for c, _t in pairs]
+            store["thrust_force"] = [t for _c, t in pairs]
+        self.update()
+
+    def _per_width(self, fx: float, fy: float) -> tuple[float, float]:
+        if not (np.isfinite(fx) and np.isfinite(fy)):
+            return float("nan"), float("nan")
+        return self.cutting.per_width((fx, fy))
+
+    def force_chart(self) -> tuple[str, list, np.ndarray, dict]:
+        """What the force chart draws: (title, [(series, colour)], times [s], {series: values
+        in the unit of the title}). Cutting scenes: F'c and F't per width [N/mm]; others:
+        |F|, Fx, Fy [N], in 2D per depth [N/mm]."""
+        series, tt = self.series, np.asarray(self.series["time"])
+        if self.force_rows["time"]:                     # the denser rows of series.csv
+            series, tt = self.force_rows, np.asarray(self.force_rows["time"])
+        if self.cutting is not None:
+            title = CUTTING_TITLE_2D if self.dim == 2 else CUTTING_TITLE
+            return title, CUTTING_LINES, tt, {
+                name: np.asarray(series[name], np.float64) for name, _c in CUTTING_LINES}
+        title, lines = CHARTS[0][0], CHARTS[0][1]
+        fx = np.asarray(series["force_x"], np.float64)
+        fy = np.asarray(series["force_y"], np.float64)
+        values = {"force_x": fx, "force_y": fy,
+                  "force_abs": (np.asarray(series["force_abs"], np.float64)
+                                if series is self.series else np.hypot(fx, fy))}
+        if self.dim == 2:                               # plane strain: per depth, in N/mm
+            title = FORCE_TITLE_2D
+            values = {k: 1e-3 * v for k, v in values.items()}
+        return title, lines, tt, values
 
     @staticmethod
     def _truncate(series: dict, t: float, keep_equal: bool) -> None:
@@ -86,11 +142,12 @@ class Plotter(QWidget):
             for v in series.values():
                 del v[k:]
 
-    def loaded(self, snapshot, keep_history: bool = False) -> None:
+    def loaded(self, snapshot, keep_history: bool = False, cutting=None) -> None:
         """A project or state was loaded (the window calls this before the first ``add``).
 
         ``keep_history`` (Load state): keep the points of the same scene (same particle count
-        and materials) up to the state's time; otherwise start a new history."""
+        and materials) up to the state's time; otherwise start a new history. ``cutting``:
+        the scene's ``CuttingSetup`` in cutting scenes (``set_cutting``), else None."""
         scene = (snapshot.n, tuple(snapshot.material_names), snapshot.dim)
         if keep_history and scene == self._scene and self.series["time"]:
             self._truncate(self.series, snapshot.time, keep_equal=False)
@@ -100,6 +157,7 @@ class Plotter(QWidget):
             self.clear()
         self._scene = scene
         self.dim = int(snapshot.dim)
+        self.set_cutting(cutting)
 
     def add_series(self, columns, rows) -> None:
         """Rows of the worker's ``Series`` recorder (the columns of ``series.csv``): the force
@@ -115,20 +173,26 @@ class Plotter(QWidget):
                 fr["time"].append(float(r[t]))
                 fr["force_x"].append(float(r[kx]))
                 fr["force_y"].append(float(r[ky]))
+                if self.cutting is not None:
+                    c, th = self._per_width(float(r[kx]), float(r[ky]))
+                    fr["cutting_force"].append(c)
+                    fr["thrust_force"].append(th)
                 self.has_force = True
         if len(fr["time"]) > MAX_POINTS:
             for k in fr:
                 fr[k] = fr[k][::2]
         self.update()
 
-    def load_run(self, folder, dim: int = 3) -> bool:
+    def load_run(self, folder, dim: int = 3, cutting=None) -> bool:
         """The history of a finished run from its folder's files (replay): energies and the
         tool force from ``series.csv``, else the tool force from ``rigid_forces.csv``; ``dim``
-        the scene's dimension. Returns whether anything was read."""
+        the scene's dimension, ``cutting`` its ``CuttingSetup`` in a cutting scene (F'c and
+        F't per width). Returns whether anything was read."""
         import csv
         from pathlib import Path
         self.clear()
         self.dim = int(dim) or 3
+        self.set_cutting(cutting)
         folder = Path(folder)
 
         def read(name):
@@ -160,6 +224,10 @@ class Plotter(QWidget):
             s["kinetic"] = list(series.get("energy_kinetic", nan))
             s["elastic"] = list(series.get("energy_elastic", nan))
             s["max_speed"] = list(nan)
+            if self.cutting is not None:
+                pairs = [self._per_width(a, b) for a, b in zip(fx, fy)]
+                s["cutting_force"] = [c for c, _t in pairs]
+                s["thrust_force"] = [t for _c, t in pairs]
             if "force_tool_x" in series:
                 self.add_series(["time", "force_tool_x", "force_tool_y"],
                                 list(zip(series["time"], fx, fy)))
@@ -193,6 +261,10 @@ class Plotter(QWidget):
         s["force_abs"].append(float(np.linalg.norm(f)))
         s["force_x"].append(float(f[0]))
         s["force_y"].append(float(f[1]))
+        if self.cutting is not None:
+            c, th = self._per_width(float(f[0]), float(f[1]))
+            s["cutting_force"].append(c)
+            s["thrust_force"].append(th)
         s["kinetic"].append(float(snapshot.energy.get("kinetic", np.nan)))
         s["elastic"].append(float(snapshot.energy.get("elastic", np.nan)))
         s["max_speed"].append(snapshot.max_speed)
@@ -224,15 +296,8 @@ class Plotter(QWidget):
         for k, (title, lines) in enumerate(CHARTS):
             rect = QRectF(k * w + 60, 18, w - 72, self.height() - 38)
             series, tt = self.series, t
-            if k == 0 and self.force_rows["time"]:       # the denser rows of series.csv
-                fr = self.force_rows
-                series = {"force_x": fr["force_x"], "force_y": fr["force_y"],
-                          "force_abs": list(np.hypot(fr["force_x"], fr["force_y"]))}
-                tt = np.asarray(fr["time"])
-            if k == 0 and self.dim == 2:                 # plane strain: per depth, in N/mm
-                title = FORCE_TITLE_2D
-                series = {name: 1e-3 * np.asarray(series[name], np.float64)
-                          for name, _c in lines}
+            if k == 0:                                   # tool force: cutting or Fx, Fy
+                title, lines, tt, series = self.force_chart()
             elif k == 1 and self.dim == 2:
                 title = ENERGY_TITLE_2D
             self._chart(p, rect, title, tt, lines, available=(k != 0 or self.has_force),

@@ -40,6 +40,19 @@ from chipsim.errors import ChipSimError
 from chipsim.snapshot import Snapshot
 
 
+def cutting_setup(spec):
+    """The cutting geometry (``chipsim.analysis.cutting.CuttingSetup``) of a cutting scene
+    (sceneType ``*_CUTTING``), for the plotter's F'c and F't per width; None otherwise or
+    where the spec lacks what it needs."""
+    try:
+        if not str(spec["sceneType"]).endswith("_CUTTING"):
+            return None
+        from chipsim.analysis.cutting import CuttingSetup
+        return CuttingSetup.from_spec(spec)
+    except (KeyError, TypeError, ValueError, IndexError):
+        return None
+
+
 class SimulationWorker(QObject):
     """Owns a Simulation; all slots run in the worker thread."""
 
@@ -261,6 +274,7 @@ class SimulationWorker(QObject):
                 "method": sim.spec.method if base is not None else "",
                 "dim": sim.spec.dim if base is not None else 0,
                 "bodies": list(sim.body_names) if base is not None else [],
+                "cutting": cutting_setup(sim.spec) if base is not None else None,
                 "notes": []}
         self.replay_opened.emit(info, index)
 
@@ -330,6 +344,7 @@ class SimulationWorker(QObject):
                 "particles": sim.state.n, "solver": sim.solver.name, "method": sim.spec.method,
                 "bodies": list(sim.body_names),
                 "dim": sim.spec.dim, "notes": list(sim.notes), "dt": sim.dt,
+                "cutting": cutting_setup(sim.spec),
                 "end_time": float(sim.spec["maxSimulationTime"] or 0.0)}
         self._consumed.clear()
         self.loaded.emit(info, Snapshot.from_simulation(sim))

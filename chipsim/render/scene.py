@@ -31,8 +31,10 @@ class RenderSettings:
     attribute: str = "material"
     colormap: str = cm.DEFAULT_COLORMAP      # or cm.COMPONENTS for vector attributes
     range_mode: str = "local"                # "local" | "global" | "fixed"
-    vmin: float | None = None                # fixed range [unit of the attribute]
-    vmax: float | None = None
+    vmin: float | None = None                # fixed ends [unit of the attribute]: a given
+    vmax: float | None = None                # end overrides the automatic one in every mode
+                                             # (values outside clamp to the ends); None: the
+                                             # end of the local/global range ("fixed": local)
     vector_field: bool = False               # arrows instead of spheres
     vector_scale: float | None = None        # arrow length per unit of the vector [m / unit]
     clip: bool = False                       # show one slab between two planes
@@ -412,6 +414,18 @@ def hidden_inside(pos: np.ndarray, radius: np.ndarray, depth: int = 3,
     return grid[idx[:, 0], idx[:, 1], idx[:, 2]]
 
 
+def fixed_range(ranges: cm.RangeTracker, name: str, values: np.ndarray,
+                settings: RenderSettings) -> tuple[float, float]:
+    """The colour range of attribute ``name``: the automatic range of ``settings.range_mode``
+    (local or global; "fixed" tracks the local one) with each end the user typed
+    (``settings.vmin``, ``settings.vmax``, not None) in place of the automatic one."""
+    lo, hi = ranges.update(name, values, settings.range_mode, settings.vmin, settings.vmax)
+    if settings.range_mode != "fixed":
+        lo = lo if settings.vmin is None else float(settings.vmin)
+        hi = hi if settings.vmax is None else float(settings.vmax)
+    return lo, hi
+
+
 def attribute_colors(snapshot, settings: RenderSettings, ranges: cm.RangeTracker,
                      mask: np.ndarray) -> tuple[np.ndarray, Legend, np.ndarray]:
     """(colours (k, 3) uint8 of the masked particles, legend, scalar values (k,))."""
@@ -428,14 +442,16 @@ def attribute_colors(snapshot, settings: RenderSettings, ranges: cm.RangeTracker
     if kind == "vector" and settings.colormap == cm.COMPONENTS:
         vec = snapshot.vector(name)[mask]
         mag = np.sqrt(np.sum(vec ** 2, axis=1))
-        lo, hi = ranges.update(name, mag, settings.range_mode, settings.vmin, settings.vmax)
+        lo, hi = fixed_range(ranges, name, mag, settings)
         scale = max(abs(lo), abs(hi))
         return cm.component_colors(vec, scale), Legend(label, unit, "components", -scale, scale), \
             mag
     values = snapshot.scalar(name)[mask]
-    lo, hi = ranges.update(name, values, settings.range_mode, settings.vmin, settings.vmax)
+    lo, hi = fixed_range(ranges, name, values, settings)
     cmap = settings.colormap if settings.colormap in cm.COLORMAPS else cm.DEFAULT_COLORMAP
-    if settings.range_mode != "fixed" and cm.is_constant(lo, hi):
+    fixed = settings.range_mode == "fixed" or settings.vmin is not None \
+        or settings.vmax is not None
+    if not fixed and cm.is_constant(lo, hi):
         # one value (up to round-off): one colour and one legend value, not a range whose
         # ends flip with the round-off
         value = 0.5 * (lo + hi) if np.isfinite(lo) and np.isfinite(hi) else float("nan")

@@ -52,10 +52,10 @@ def test_the_tool_is_drawn_where_it_is(qtbot, window, renderer, tmp_path):
     lo, hi = tool.bounds()
     x_tool = snap.x[snap.body == tool.body]
     assert lo[0] < x_tool[:, 0].min() and hi[0] > x_tool[:, 0].max()
-    # 2D: the plotter gives the force per depth in N/mm and the energy per depth
-    from chipsim.gui.plotter import ENERGY_TITLE_2D, FORCE_TITLE_2D
+    # 2D cut: the plotter gives F'c and F't per mm of depth and the energy per depth
+    from chipsim.gui.plotter import CUTTING_TITLE_2D, ENERGY_TITLE_2D
     window.plotter.grab()
-    assert FORCE_TITLE_2D in window.plotter.axes and ENERGY_TITLE_2D in window.plotter.axes
+    assert CUTTING_TITLE_2D in window.plotter.axes and ENERGY_TITLE_2D in window.plotter.axes
 
     window.flat.setChecked(True)                      # exact colours
     window.view.update_settings(show_legend=False)
