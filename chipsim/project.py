@@ -628,7 +628,7 @@ def _parse_definitions(entries) -> dict:
 
 
 def _parse_bodies(entries, dim: int, check_material) -> list[Body]:
-    from chipsim.generator.csg_json import shape_from_json
+    from chipsim.geometry.csg_json import shape_from_json
     if not isinstance(entries, list):
         raise ProjectError("expected a list of body objects", "bodies")
     bodies = []
@@ -663,7 +663,7 @@ def _parse_bodies(entries, dim: int, check_material) -> list[Body]:
 
 
 def _geometry_extent(tree: dict, dim: int, key: str) -> float:
-    from chipsim.generator.csg_json import shape_from_json
+    from chipsim.geometry.csg_json import shape_from_json
     shape = shape_from_json(tree, key=key, dim=dim)
     lo, hi = shape.bounds(dim)
     ext = [h - l for l, h in zip(lo, hi)]
