@@ -49,8 +49,9 @@ LABELS = {"force_abs": "|F|", "force_x": "Fx", "force_y": "Fy", "kinetic": "kine
           "elastic": "elastic", "cutting_force": "F'c", "thrust_force": "F't"}
 #: the force chart of a cutting scene: F'c and F't per width (CuttingSetup.per_width)
 CUTTING_LINES = [("cutting_force", "#e0524a"), ("thrust_force", "#56b05c")]
-CUTTING_TITLE = "cutting force F'c and thrust force F't per width [N/mm]"
-CUTTING_TITLE_2D = "cutting force F'c and thrust force F't per mm of depth [N/mm]"
+#: (short enough for a third of the plotter at 1280 px; the lines are labelled F'c and F't)
+CUTTING_TITLE = "cutting, thrust force per width [N/mm]"
+CUTTING_TITLE_2D = "cutting, thrust force per depth [N/mm]"
 
 
 def _fmt(v: float) -> str:
@@ -307,7 +308,10 @@ class Plotter(QWidget):
     def _chart(self, p, rect, title, t, lines, available=True, series=None) -> None:
         series = self.series if series is None else series
         p.setPen(QColor(200, 200, 200))
-        p.drawText(QRectF(rect.left(), 2, rect.width(), 14), int(Qt.AlignmentFlag.AlignLeft),
+        left = rect.left()
+        if p.fontMetrics().horizontalAdvance(title) > rect.width():   # over the axis numbers
+            left = max(rect.left() - 56, 0.0)
+        p.drawText(QRectF(left, 2, rect.right() - left, 14), int(Qt.AlignmentFlag.AlignLeft),
                    title)
         p.setPen(QPen(QColor(90, 90, 96), 1))
         p.drawRect(rect)

@@ -40,7 +40,7 @@ def test_cutting_scene_charts_cutting_and_thrust_force_per_width(qtbot, window):
 
     plotter.grab()
     title, lines, t, values = plotter.force_chart()
-    assert title == CUTTING_TITLE_2D and "cutting force" in title and "thrust force" in title
+    assert title == CUTTING_TITLE_2D and title.startswith("cutting, thrust force")
     assert "[N/mm]" in title and title in plotter.axes and plotter.axes[title] is not None
     assert [LABELS[name] for name, _c in lines] == ["F'c", "F't"]
 
