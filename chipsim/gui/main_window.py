@@ -326,6 +326,12 @@ class MainWindow(QMainWindow):
         self.show_plotter = QCheckBox("show plotter")
         self.show_plotter.toggled.connect(self.plotter.setVisible)
         form.addRow("", self.show_plotter)
+        self.plot_quantity = QComboBox()
+        self.plot_quantity.setToolTip("the plotter's third chart: max speed, or the maximum "
+                                      "or mean over the free particles of a field; a new "
+                                      "choice starts that chart from the next step on")
+        self.plot_quantity.currentIndexChanged.connect(self._on_plot_quantity)
+        form.addRow("Plotter chart", self.plot_quantity)
         self.cull = QCheckBox("hide buried particles (faster)")
         self.cull.setChecked(True)
         self.cull.setToolTip("skip particles inside a solid in scenes of 20,000 particles "
@@ -887,6 +893,7 @@ class MainWindow(QMainWindow):
         else:
             self.parameters.set_project(None)
         self._apply_pending = None
+        self._fill_plot_quantities(snapshot)
         self._fill_shown(snapshot, info.get("bodies"))
         self._show(snapshot, refit=True)
         self._refresh_views()
@@ -896,6 +903,24 @@ class MainWindow(QMainWindow):
         self._update_enabled()
         self.worker.snapshot_consumed()
         self.project_loaded.emit(info)
+
+    def _fill_plot_quantities(self, snapshot) -> None:
+        """The plotter's quantities for this scene; the chosen one stays if the scene has it."""
+        options = self.plotter.quantity_options(snapshot)
+        names = [name for name, _t in options]
+        keep = self.plotter.quantity if self.plotter.quantity in names else names[0]
+        self.plot_quantity.blockSignals(True)
+        self.plot_quantity.clear()
+        for name, title in options:
+            self.plot_quantity.addItem(title, name)
+        self.plot_quantity.setCurrentIndex(names.index(keep))
+        self.plot_quantity.blockSignals(False)
+        self.plotter.set_quantity(keep, options[names.index(keep)][1])
+
+    def _on_plot_quantity(self, index: int) -> None:
+        if index >= 0:
+            self.plotter.set_quantity(self.plot_quantity.itemData(index),
+                                      self.plot_quantity.itemText(index))
 
     @Slot(object, object)
     def _on_snapshot(self, snapshot, stats) -> None:

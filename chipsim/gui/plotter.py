@@ -6,7 +6,13 @@ Three charts over simulated time, one snapshot per point:
     rows (every ``seriesIntervall`` steps, ``add_series``) once they come, else from the
     snapshots,
   - kinetic and elastic energy [J] (``Simulation.energy()``),
-  - maximum speed of the free particles [m/s].
+  - a chosen quantity (``set_quantity``, the window's "plotter chart" box): the maximum speed of
+    the free particles [m/s] (default), or the maximum or mean over the free particles of a
+    per-particle field of the snapshot (temperature, plastic strain, von Mises stress, pressure,
+    density, ...; ``quantity_options``), titled with its name and unit from
+    ``chipsim.render.labels`` ("max temperature [K]"). Choosing another one starts that chart
+    from the next snapshot on (the points before hold NaN in ``series``); the other charts keep
+    their history.
 In cutting scenes (sceneType ``*_CUTTING``, ``set_cutting``) the force chart shows the cutting
 force F'c and the thrust force F't per width [N/mm] instead of Fx, Fy, |F|
 (``chipsim.analysis.cutting.CuttingSetup.per_width`` of the tool force; in 2D the force is per
@@ -20,7 +26,7 @@ it waits for the first step.
 History: opening a project starts a new one; Load state keeps the history of the same scene
 up to the state's time and goes on from there (a state of another scene starts a new one).
 Going back in time (an earlier state) drops the points after it, never the ones before.
-``to_csv`` writes the series (time first).
+``to_csv`` writes the series (time first; the chosen quantity's column too).
 
 Replay (``load_run``): the charts show a finished run's own files, ``series.csv`` (energies,
 the tool force) or, from older runs, ``rigid_forces.csv``, and a cursor marks the time of the
@@ -41,6 +47,12 @@ CHARTS = [
     ("energy [J]", [("kinetic", "#e0b03a"), ("elastic", "#5aa0e6")]),
     ("max speed [m/s]", [("max_speed", "#c77de8")]),
 ]
+#: the colour of the chosen quantity's line (third chart)
+QUANTITY_COLOUR = "#c77de8"
+#: the default quantity of the third chart: (series name, title)
+MAX_SPEED = ("max_speed", "max speed [m/s]")
+#: statistics over the free particles a field can be plotted with
+STATS = {"max": np.nanmax, "mean": np.nanmean}
 #: the force chart's title in 2D (plane strain: the force per unit depth, N/m, shown in N/mm)
 FORCE_TITLE_2D = "force on the tool per depth [N/mm]"
 ENERGY_TITLE_2D = "energy per depth [J/m]"
@@ -69,7 +81,68 @@ class Plotter(QWidget):
         #: chart title -> the time axis (t0, t1) [s] drawn last (t0 == t1: one point), None
         #: when the chart drew no data
         self.axes: dict[str, tuple | None] = {}
+        #: the third chart: series name ("max_speed" or "<stat>_<field>", e.g.
+        #: "max_temperature"), its title, and (stat, field) (None for max speed)
+        self.quantity, self.quantity_title = MAX_SPEED
+        self._quantity_of: tuple[str, str] | None = None
+        self._quantity_waiting = False
         self.clear()
+
+    @staticmethod
+    def quantity_options(snapshot) -> list[tuple[str, str]]:
+        """The quantities the third chart can show for ``snapshot``: [(series name, title)],
+        max speed first, then max and mean of every scalar per-particle field (no category,
+        no vector, no position)."""
+        from chipsim.render.labels import attribute_label
+        out = [MAX_SPEED]
+        if snapshot is None:
+            return out
+        for name in snapshot.attributes():
+            if name in ("speed", "height") or snapshot.kind(name) != "scalar":
+                continue
+            label, unit = attribute_label(snapshot, name)
+            for stat in STATS:
+                out.append((f"{stat}_{name}",
+                            f"{stat} {label} [{unit}]" if unit else f"{stat} {label}"))
+        return out
+
+    def set_quantity(self, name: str, title: str | None = None) -> None:
+        """Show quantity ``name`` (``quantity_options``: "max_speed", "max_temperature", ...)
+        in the third chart, titled ``title``. Another quantity than the shown one starts its
+        points from the next snapshot on (the earlier points are NaN); the other charts keep
+        theirs."""
+        if name == self.quantity:
+            if title:
+                self.quantity_title = title
+            self.update()
+            return
+        if self.quantity != MAX_SPEED[0]:
+            self.series.pop(self.quantity, None)
+        if name == MAX_SPEED[0]:
+            self.quantity, self.quantity_title, self._quantity_of = MAX_SPEED[0], MAX_SPEED[1], None
+        else:
+            stat, _sep, field = name.partition("_")
+            if stat not in STATS or not field:
+                raise ValueError(f"unknown plotter quantity {name!r}")
+            self.quantity, self._quantity_of = name, (stat, field)
+            self.quantity_title = title or name.replace("_", " ")
+            self.series[name] = [float("nan")] * len(self.series["time"])
+        self._quantity_waiting = bool(self.series["time"])   # until the next snapshot
+        self.update()
+
+    def quantity_value(self, snapshot) -> float:
+        """The chosen quantity of ``snapshot``: max speed, or the statistic of the field over
+        the free particles (NaN when the snapshot lacks the field or has no free particle)."""
+        if self._quantity_of is None:
+            return float(snapshot.max_speed)
+        stat, field = self._quantity_of
+        try:
+            values = snapshot.scalar(field)
+        except Exception:                               # not in this snapshot
+            return float("nan")
+        values = values[~np.asarray(snapshot.fixed, bool)]
+        values = values[np.isfinite(values)]
+        return float(STATS[stat](values)) if values.size else float("nan")
 
     def clear(self) -> None:
         #: the time of the replayed step [s], drawn as a vertical line; None: no cursor
@@ -78,6 +151,8 @@ class Plotter(QWidget):
         for _title, lines in CHARTS:
             for name, _c in lines:
                 self.series[name] = []
+        self.series[self.quantity] = []
+        self._quantity_waiting = False
         self.has_force = False
         #: the tool force from the series rows: time, Fx, Fy [s, N]
         self.force_rows: dict[str, list[float]] = {"time": [], "force_x": [], "force_y": []}
@@ -225,6 +300,7 @@ class Plotter(QWidget):
             s["kinetic"] = list(series.get("energy_kinetic", nan))
             s["elastic"] = list(series.get("energy_elastic", nan))
             s["max_speed"] = list(nan)
+            s[self.quantity] = list(nan)
             if self.cutting is not None:
                 pairs = [self._per_width(a, b) for a, b in zip(fx, fy)]
                 s["cutting_force"] = [c for c, _t in pairs]
@@ -269,6 +345,9 @@ class Plotter(QWidget):
         s["kinetic"].append(float(snapshot.energy.get("kinetic", np.nan)))
         s["elastic"].append(float(snapshot.energy.get("elastic", np.nan)))
         s["max_speed"].append(snapshot.max_speed)
+        self._quantity_waiting = False
+        if self.quantity != MAX_SPEED[0]:
+            s[self.quantity].append(self.quantity_value(snapshot))
         if len(s["time"]) > MAX_POINTS:                 # keep every other point
             for k in s:
                 s[k] = s[k][::2]
@@ -301,6 +380,13 @@ class Plotter(QWidget):
                 title, lines, tt, series = self.force_chart()
             elif k == 1 and self.dim == 2:
                 title = ENERGY_TITLE_2D
+            elif k == 2:                                 # the chosen quantity, from its start
+                title, lines = self.quantity_title, [(self.quantity, QUANTITY_COLOUR)]
+                y = np.asarray(self.series[self.quantity], np.float64)
+                ok = np.flatnonzero(np.isfinite(y))
+                start = int(ok[0]) if ok.size else (t.size if self._quantity_waiting else 0)
+                tt = t[start:]
+                series = {self.quantity: y[start:]}
             self._chart(p, rect, title, tt, lines, available=(k != 0 or self.has_force),
                         series=series)
         p.end()
