@@ -150,8 +150,8 @@ class Material:
     Metal plasticity (``MODEL_TABLES``; defaults: elastic, linear EOS, no damage, no heating):
     plasticityModel (one of PLASTICITY_MODELS), yieldStress [Pa], hardeningModulus [Pa];
     Johnson-Cook jcA, jcB [Pa], jcN, jcC, jcM [-], jcEpsDot0 [1/s], jcTroom, jcTmelt [K]
-    (jcTmelt 0: no thermal softening); damage damageD1..damageD5 [-] (D1 = D2 = 0: none), damageCutoff [-] (triaxiality below
-    which no damage accumulates);
+    (jcTmelt 0: no thermal softening); damage damageD1..damageD5 [-] (D1 = D2 = 0: none),
+    damageCutoff [-] (the triaxiality at or below which no damage accumulates);
     specificHeat [J/(kg K)] (0: no heating), taylorQuinney [-], conductivity [W/(m K)],
     initialTemperature [K]; eosModel (one of EOS_MODELS), eosC0 [m/s] (0: sqrt(K/rho0)),
     eosS, eosGamma0 [-].
