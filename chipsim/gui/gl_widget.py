@@ -8,7 +8,8 @@ GL 2.1 + GLSL 1.20, else the GL 1.4 one; seed 6.1.1) and can be switched at run 
 
 Mouse: left drag orbits (free camera: looks around; 2D scenes stay face-on and pan instead),
 right or middle drag pans, the wheel zooms. Camera presets (``set_preset``: fit all, front,
-side, top, cutting zone, follow tool: the cutting zone moving with the tool) refit the view;
+side, top, along the clip axis: onto the clipping slab, cutting zone, follow tool: the
+cutting zone moving with the tool) refit the view;
 Home refits with the current one.
 Keys: W/S or Up/Down forward/back, A/D or Left/Right sideways, Q/E down/up, Home resets the view.
 
@@ -29,11 +30,13 @@ from PySide6.QtOpenGLWidgets import QOpenGLWidget
 from chipsim.errors import ChipSimError
 from chipsim.render.colormap import RangeTracker
 from chipsim.render.scene import (
+    ALONG_CLIP_AXIS,
     RenderSettings,
     available_presets,
     build_render_data,
     initial_preset,
     preset_camera,
+    preset_for_clip_axis,
 )
 
 
@@ -122,6 +125,8 @@ class GLView(QOpenGLWidget):
         if self.snapshot is None:
             return self.preset or "fit all"
         if self.preset in available_presets(self.snapshot):
+            if self.preset == ALONG_CLIP_AXIS:       # onto the clip slab: side, top or front
+                return preset_for_clip_axis(self.settings.clip_axis)
             return self.preset
         return initial_preset(self.snapshot)
 
@@ -137,6 +142,8 @@ class GLView(QOpenGLWidget):
                 raise AttributeError(f"unknown render setting {k!r}")
             setattr(self.settings, k, v)
         self._rebuild = True
+        if "clip_axis" in changes and self.preset == ALONG_CLIP_AXIS:
+            self.reset_view()                       # keep looking along the new axis
         self.update()
 
     def reset_ranges(self) -> None:

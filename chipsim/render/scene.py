@@ -182,9 +182,21 @@ def cutting_zone(snapshot):
     return lo, hi
 
 
+#: the preset that looks along the clipping slab's axis (``RenderSettings.clip_axis``), onto
+#: the slab: the side (x), top (y) or front (z) view (``preset_for_clip_axis``)
+ALONG_CLIP_AXIS = "along the clip axis"
+CLIP_AXIS_PRESETS = ("side", "top", "front")
+
+
+def preset_for_clip_axis(axis: int) -> str:
+    """The preset that looks along axis ``axis`` (0 = x, 1 = y, 2 = z) onto the clip slab."""
+    return CLIP_AXIS_PRESETS[int(axis)]
+
+
 def available_presets(snapshot) -> list[str]:
     """The camera presets that make sense for ``snapshot`` (2D: drawn face-on only)."""
-    names = ["fit all", "front"] if snapshot.dim == 2 else ["fit all", "front", "side", "top"]
+    names = (["fit all", "front"] if snapshot.dim == 2
+             else ["fit all", "front", "side", "top", ALONG_CLIP_AXIS])
     if cutting_zone(snapshot) is not None:
         names += ["cutting zone", "follow tool"]
     return names

@@ -1,5 +1,6 @@
 """Camera presets (issue 16): cutting scenes open on a front view of the cutting zone that
-frames the workpiece; front, side, top and fit all refit the view; 2D scenes stay face-on."""
+frames the workpiece; front, side, top, along the clip axis and fit all refit the view; 2D
+scenes stay face-on."""
 
 from __future__ import annotations
 
@@ -23,7 +24,8 @@ def workpiece_columns(img, band):
 def test_cutting_scene_opens_on_the_cutting_zone_framing_the_workpiece(qtbot, window):
     wait_loaded(qtbot, window, MCA_CUTTING, timeout=120000)
     items = [window.view_box.itemText(i) for i in range(window.view_box.count())]
-    assert items == ["fit all", "front", "side", "top", "cutting zone", "follow tool"]
+    assert items == ["fit all", "front", "side", "top", "along the clip axis", "cutting zone",
+                     "follow tool"]
     assert window.view_box.currentText() == "cutting zone"
     window.flat.setChecked(True)
     cam = window.view.camera
@@ -57,6 +59,13 @@ def test_cutting_scene_opens_on_the_cutting_zone_framing_the_workpiece(qtbot, wi
 
     window.view.camera.rotate(40, 10)
     qtbot.keyClick(window.view, Qt.Key.Key_Home)               # Home refits with the preset
+    assert window.view.camera.forward()[1] < -0.99
+
+    window.set_view("along the clip axis")                     # onto the slab: z by default
+    np.testing.assert_allclose(window.view.camera.forward(), [0.0, 0.0, -1.0], atol=1e-12)
+    window.clip_axis.setCurrentIndex(0)                        # slab across x: from the side
+    np.testing.assert_allclose(window.view.camera.forward(), [-1.0, 0.0, 0.0], atol=1e-12)
+    window.clip_axis.setCurrentIndex(1)                        # across y: from above
     assert window.view.camera.forward()[1] < -0.99
 
 
