@@ -80,9 +80,26 @@ def pytest_configure(config):
 REQUIRE_GUI = "CHIPSIM_REQUIRE_GUI"
 
 
+#: the session's QApplication, made at collection (``_session_application``)
+_APP = None
+
+
+def _session_application() -> None:
+    """One QApplication for the whole run, made before any test runs. A test outside this
+    folder that renders frames in-process (a sweep run, ``chipsim.render.offscreen``) makes a
+    plain QGuiApplication when none exists, and Qt aborts when a QWidget is made on top of that
+    later (``pytest tests/unit tests/gui`` died in the first window); pytest-qt's ``qapp``
+    takes this one."""
+    global _APP
+    from PySide6.QtWidgets import QApplication
+    _APP = QApplication.instance() or QApplication([])
+
+
 def pytest_collection_modifyitems(config, items):
     mine = [it for it in items if HERE in Path(str(it.fspath)).resolve().parents]
     required = os.environ.get(REQUIRE_GUI) == "1"
+    if any(it.get_closest_marker("egl") is None for it in mine) and display_gl()[0]:
+        _session_application()
     for it in mine:
         if it.get_closest_marker("egl") is not None:
             ok, reason = egl_ok()
