@@ -23,7 +23,9 @@ measured forces beside the one from the measured chip ratio, and the shear-plane
 ``tau_s = (F'c cos phi - F't sin phi) sin phi / h`` from the forces and the measured shear
 angle (Merchant 1945) beside the flow stress in shear ``k_sz`` that the last state's particles
 carry on that plane (``err_circle = tau_s / k_sz - 1``: forces, chip ratio and stress field
-consistent through Merchant's force circle).
+consistent through Merchant's force circle), and the tool-chip contact length ``lc_mm``
+along the rake face (``chipsim.analysis.cutting.rake_contact_length``) against Oxley's theory's
+0.442 mm (``err_lc``).
 
 Prints a table, writes ``cutting.csv`` and ``cutting.png`` (forces and chip ratio against the
 rake angle where rake cases ran) into ``--out``; each case's run folder (``forces.csv``,
@@ -54,12 +56,15 @@ ROOT = HERE.parent
 PROJECT = ROOT / "projects" / "cutting" / "aisi1045_oxley.json"
 #: Oxley's model, AISI 1045, 200 m/min, h = 0.15 mm, rake -7 deg (VALIDATION.md 7)
 OXLEY = dict(cutting_force=357.0, thrust_force=220.0, chip_thickness=0.42, shear_angle=18.8)
+#: tool-chip contact length of Oxley's theory for that case [mm] (``benchmarks/oxley_model.py``,
+#: Lalwani et al. 2009 with the library's Johnson-Cook set; not part of the issue's reference)
+OXLEY_CONTACT_LENGTH = 0.442
 
 FIELDS = ["case", "rake_deg", "h_mm", "dx_um", "h_over_dx", "lattice", "particles", "steps",
           "wall_s", "particle_steps_per_s", "cut_mm", "Fc", "Ft", "chip_mm", "chip_ratio",
           "chip_ratio_kin", "phi_chip", "phi_merchant", "tau_s_MPa", "k_sz_MPa", "err_circle",
-          "T_peak_K", "T_interface_K", "T_tool_K", "eps_p_peak", "err_Fc", "err_Ft",
-          "err_chip", "status"]
+          "T_peak_K", "T_interface_K", "T_tool_K", "eps_p_peak", "lc_mm", "err_Fc", "err_Ft",
+          "err_chip", "err_lc", "status"]
 
 
 def cases(names, dx_over_h):
@@ -163,10 +168,12 @@ def run_case(name, d: dict, args, out: Path) -> dict:
                phi_chip=phi, phi_merchant=c.get("shear_angle_merchant"), tau_s_MPa=tau,
                k_sz_MPa=k_sz, err_circle=tau / k_sz - 1.0,
                T_peak_K=c.get("peak_temperature"), T_interface_K=c.get("interface_temperature"),
-               T_tool_K=c.get("tool_peak_temperature"), eps_p_peak=c.get("peak_plastic_strain"))
+               T_tool_K=c.get("tool_peak_temperature"), eps_p_peak=c.get("peak_plastic_strain"),
+               lc_mm=c.get("contact_length"))
     if d["cuttingAngle"] == -7.0 and abs(h - 0.15e-3) < 1e-9:
         row.update(err_Fc=fc / OXLEY["cutting_force"] - 1, err_Ft=ft / OXLEY["thrust_force"] - 1,
-                   err_chip=(row["chip_mm"] or math.nan) / OXLEY["chip_thickness"] - 1)
+                   err_chip=(row["chip_mm"] or math.nan) / OXLEY["chip_thickness"] - 1,
+                   err_lc=(row["lc_mm"] or math.nan) / OXLEY_CONTACT_LENGTH - 1)
     return row
 
 
@@ -268,11 +275,13 @@ def main(argv=None):
     print(f"# {cmd}")
     print(f"# Oxley (VALIDATION.md 7): F'c {OXLEY['cutting_force']:g} N/mm, F't "
           f"{OXLEY['thrust_force']:g} N/mm, chip {OXLEY['chip_thickness']:g} mm, shear angle "
-          f"{OXLEY['shear_angle']:g} deg")
+          f"{OXLEY['shear_angle']:g} deg; Oxley's theory (benchmarks/oxley_model.py): tool-chip "
+          f"contact {OXLEY_CONTACT_LENGTH:g} mm")
     cols = ["case", "rake_deg", "h_mm", "h_over_dx", "particles", "steps", "wall_s",
             "particle_steps_per_s", "cut_mm", "Fc", "Ft", "chip_mm", "chip_ratio",
             "chip_ratio_kin", "phi_chip", "phi_merchant", "tau_s_MPa", "k_sz_MPa",
-            "err_circle", "T_peak_K", "T_interface_K", "err_Fc", "err_Ft", "err_chip", "status"]
+            "err_circle", "T_peak_K", "T_interface_K", "lc_mm", "err_Fc", "err_Ft", "err_chip",
+            "status"]
     print(" | ".join(cols))
     for r in rows:
         print(" | ".join(fmt(r.get(k)) for k in cols))

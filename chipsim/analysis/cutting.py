@@ -31,6 +31,13 @@ Frame (``chipsim.generator.scenes.tool_shape``): y is up, the tool moves along x
   VALIDATION.md 7 uses it as a consistency check. (Oxley's own AISI 1045 figures, phi 18.8 deg
   at F't/F'c = 0.62, give Merchant's phi = 29 deg: the minimum-energy angle relation is not
   one the reference meets.)
+- tool-chip contact length ``l_c`` [m] (``rake_contact_length``): how far up the rake face the
+  chip touches it without a break, from the edge; a particle touches where its centre lies
+  within ``CONTACT_RADII`` particle radii of the face (the rigid surface pushes a particle
+  whose centre comes closer than its radius), a break is a gap of more than ``CONTACT_GAP``
+  radii between touching neighbours along ``u``. Oxley's theory gives ``l_c`` from its stress
+  distribution (``benchmarks/oxley_model.py``): the friction force is the interface shear
+  stress times ``l_c``, so a short contact lowers the thrust.
 - Merchant's force circle, the consistency of forces, chip ratio and stress field: the shear
   force on the shear plane ``F_s = F'c cos phi - F't sin phi`` over its length ``h / sin phi``
   is the shear-plane stress ``tau_s = F_s sin phi / h`` (``shear_plane_stress``), which must
@@ -53,6 +60,12 @@ BAND = (2.0, 3.0)
 WINDOW_FROM = 0.5
 #: percentile of the chip particles' distance from the rake face taken as the chip's back
 CHIP_PERCENTILE = 98.0
+#: a particle touches the rake face within this many of its radii (its contact distance is one)
+CONTACT_RADII = 1.1
+#: a gap of more than this many radii (eight spacings) along the face ends the tool-chip contact:
+#: the touching particles of the sheared contact layer lie 2-8 radii apart along the face, while
+#: a chip that has left the face curls away from it by far more
+CONTACT_GAP = 16.0
 
 
 @dataclass(frozen=True)
@@ -183,6 +196,28 @@ def shear_plane_flow_stress(setup: CuttingSetup, x, von_mises, mask, t: float,
     if not near.any():
         return math.nan
     return float(np.median(np.asarray(von_mises)[near]) / math.sqrt(3.0))
+
+
+def rake_contact_length(setup: CuttingSetup, x, radius, chip_mask, t: float) -> float:
+    """Tool-chip contact length ``l_c`` [m] along the rake face (module docstring): the rake
+    coordinate ``u`` of the last touching particle reached from the edge without a gap of more
+    than ``CONTACT_GAP`` radii, plus its radius; 0 where nothing touches. ``x: (n, d)``,
+    ``radius: (n,)`` [m], ``chip_mask``: the free workpiece particles."""
+    r_hat, n_hat = setup.rake_frame()
+    rel = np.asarray(x)[:, :2] - setup.edge(t)
+    u = rel @ r_hat
+    w = rel @ n_hat
+    radius = np.asarray(radius, np.float64)
+    touch = chip_mask & (u > -radius) & (w < CONTACT_RADII * radius)
+    if not touch.any():
+        return 0.0
+    order = np.argsort(u[touch])
+    us, rs = u[touch][order], radius[touch][order]
+    if us[0] > CONTACT_GAP * rs[0]:
+        return 0.0
+    gaps = np.diff(us) > CONTACT_GAP * rs[1:]
+    last = int(np.argmax(gaps)) if gaps.any() else us.size - 1
+    return float(max(0.0, us[last] + rs[last]))
 
 
 def steady_window(times, cut_lengths) -> tuple[float, float]:

@@ -7,7 +7,8 @@ at the end, which closes the file and returns the summary dict (the keys of the 
 issue): ``cutting_force``, ``thrust_force`` [N/mm, steady-state means], ``window`` [t0, t1] [s],
 ``cut_length`` [mm], ``chip_thickness`` [mm], ``chip_ratio``, ``shear_angle`` [deg],
 ``peak_temperature`` [K], ``peak_plastic_strain``, plus context (the hottest tool cell
-``tool_peak_temperature`` [K], NaN for an adiabatic tool; uncut chip thickness, the
+``tool_peak_temperature`` [K], NaN for an adiabatic tool; the tool-chip contact length
+``contact_length`` [mm]; uncut chip thickness, the
 kinematic chip ratio, Merchant's angles from the forces, the interface temperature, the rule of
 the window, the mass or time scaling used: none).
 
@@ -18,7 +19,9 @@ over the steps since the last row (a single step's penalty force rings with the 
 oscillations), ``Fc, Ft`` [N/mm] the cutting and thrust force per width, ``chip_thickness``
 [mm], ``T_max`` [K] and ``eps_p_max`` of the workpiece, ``T_interface`` [K] the mean
 temperature of the workpiece particles touching the rake face, ``T_tool_max`` [K] the hottest
-cell of a tool that conducts heat (``toolHeatConduction``; NaN for an adiabatic tool).
+cell of a tool that conducts heat (``toolHeatConduction``; NaN for an adiabatic tool),
+``contact_length`` [mm] the tool-chip contact length along the rake face
+(``cutting.rake_contact_length``).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from chipsim.analysis import cutting as CU
 #: steps per row of forces.csv
 EVERY = 200
 COLUMNS = ["time", "cut_length", "Fx", "Fy", "Fz", "Fc", "Ft", "chip_thickness", "T_max",
-           "eps_p_max", "T_interface", "T_tool_max"]
+           "eps_p_max", "T_interface", "T_tool_max", "contact_length"]
 
 
 class CuttingRecorder:
@@ -90,7 +93,8 @@ class CuttingRecorder:
                 if k.startswith("tool_temperature_") and np.size(a)]
         row = [st.time, su.cut_length(st.time) * 1e3, *[float(v) for v in force], fc, ft,
                chip["chip_thickness"] * 1e3, t_max, e_max, t_int,
-               max(tool) if tool else math.nan]
+               max(tool) if tool else math.nan,
+               CU.rake_contact_length(su, st.x, st.radius, free, st.time) * 1e3]
         self.rows.append(row)
         if self.csv is not None:
             self.csv.append(row)
@@ -150,6 +154,7 @@ class CuttingRecorder:
             "rake_angle": su.rake_deg,
             "cutting_speed": su.speed,
             "interface_temperature": mean("T_interface"),
+            "contact_length": mean("contact_length"),
             "chip_ratio_kinematic_final": final["chip_ratio_kinematic"],
             "force_per": "mm of depth (2D plane strain)" if su.dim == 2 else
                          f"mm of workpiece width ({su.width * 1e3:g} mm)",

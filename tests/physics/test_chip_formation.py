@@ -169,7 +169,8 @@ def test_rake_trend_forces_and_chip_ratio_fall_shear_angle_rises(cut):
     """Rake angle -7 deg (the fixture) against +20 deg (wedge 63 deg, clearance 7 deg): the
     cutting force, the thrust force and the chip ratio fall and the shear angle rises, as in
     Merchant's and Oxley's theories (VALIDATION.md 7; benchmarks/oxley_model.py: F'c 332 ->
-    194 N/mm, h_c/h 2.64 -> 1.46). Steady-state means of the second half of the cut."""
+    194 N/mm, h_c/h 2.64 -> 1.46), and the tool-chip contact shortens (Oxley: 0.442 -> 0.192
+    mm; ``rake_contact_length``). Steady-state means of the second half of the cut."""
     _, _, sim_neg = cut
     _, _, sim_pos = run_cut(cuttingAngle=20.0, wedgeAngle=63.0)
     neg, pos = sim_neg.cutting, sim_pos.cutting
@@ -177,3 +178,6 @@ def test_rake_trend_forces_and_chip_ratio_fall_shear_angle_rises(cut):
     assert pos["thrust_force"] < 0.7 * neg["thrust_force"]
     assert pos["chip_ratio"] < neg["chip_ratio"]
     assert pos["shear_angle"] > neg["shear_angle"] + 3.0
+    print("contact length", neg["contact_length"], pos["contact_length"])
+    assert neg["contact_length"] > sim_neg.spec["uncutChipThickness"] * 1e3
+    assert pos["contact_length"] < 0.8 * neg["contact_length"]

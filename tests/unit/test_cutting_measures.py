@@ -81,6 +81,39 @@ def test_synthetic_chip_gives_its_thickness_and_ratio(rake):
     assert m["shear_angle"] == pytest.approx(CU.shear_angle(hc / h, rake), rel=1e-12)
 
 
+@pytest.mark.parametrize("rake", [-7.0, 10.0])
+def test_contact_length_of_a_chip_that_leaves_the_rake_face(rake):
+    """A chip strip whose first layer touches the rake face (centres one radius off it) up to
+    l_c and then turns away from it by two spacings: the measure returns l_c to round-off;
+    disorder that leaves gaps of seven spacings in the touching layer does not end the
+    contact, a chip that leaves the face does, and nothing touching gives 0."""
+    spec = _spec(cuttingAngle=rake, wedgeAngle=80.0 - rake if rake > 0 else 90.0)
+    su = CU.CuttingSetup.from_spec(spec)
+    t = 2e-5
+    s, lc = 15e-6, 0.36e-3
+    r_hat, n_hat = su.rake_frame()
+    u, w = np.meshgrid(np.arange(0.5 * s, 6 * su.h, s), np.arange(0.5 * s, 0.4e-3, s))
+    u, w = u.ravel(), w.ravel()
+    w = w + np.where(u > lc, 2.0 * s, 0.0)                 # beyond l_c the chip is off the face
+    x = su.edge(t) + np.outer(u, r_hat) + np.outer(w, n_hat)
+    radius = np.full(x.shape[0], 0.5 * s)
+    mask = np.ones(x.shape[0], bool)
+    last = u[(u <= lc)].max()
+    assert CU.rake_contact_length(su, x, radius, mask, t) == pytest.approx(last + 0.5 * s,
+                                                                            rel=1e-12)
+    # a gap of seven spacings in the touching layer (a disordered contact) keeps the contact
+    first = np.isclose(w, 0.5 * s)
+    hole = first & (u > 0.1e-3) & (u < 0.1e-3 + 6 * s)
+    assert CU.rake_contact_length(su, x, radius, mask & ~hole, t) == pytest.approx(
+        last + 0.5 * s, rel=1e-12)
+    # a gap of eleven spacings ends it
+    hole = first & (u > 0.1e-3) & (u < 0.1e-3 + 10 * s)
+    before = u[first & (u <= 0.1e-3)].max()
+    assert CU.rake_contact_length(su, x, radius, mask & ~hole, t) == pytest.approx(
+        before + 0.5 * s, rel=1e-12)
+    assert CU.rake_contact_length(su, x + 3 * s * n_hat, radius, mask, t) == 0.0
+
+
 def test_steady_window_is_the_second_half_of_the_cut():
     t = np.linspace(0.0, 1.0, 11)
     cl = np.maximum(0.0, t - 0.1)
