@@ -200,7 +200,7 @@ class MainWindow(QMainWindow):
         #: the rows of the last probe (the particle under the pointer), [] for none
         self.probe_rows: list = []
         self._fps_timer = QTimer(self)
-        self._fps_timer.timeout.connect(self._update_fps)
+        self._fps_timer.timeout.connect(lambda: self._running or self._update_fps())
         self._fps_timer.start(500)
         self._update_enabled()
         self.resize(1280, 860)
@@ -526,18 +526,29 @@ class MainWindow(QMainWindow):
         self.progress = QProgressBar()
         self.progress.setRange(0, 1000)
         self.progress.setFormat("%p %")
-        self.progress.setMaximumWidth(140)
+        self.progress.setFixedSize(140, self.progress.sizeHint().height())   # as the labels
         self.progress.setToolTip("simulated time / maxSimulationTime")
         self.progress.hide()
         self.eta_label = QLabel("")
         self.probe_label = QLabel("")
         self.probe_label.setToolTip("the particle under the mouse pointer")
+        # the labels a run rewrites with every snapshot have a fixed size: a label whose size
+        # may change asks the status bar, and it the main window, for a new layout, which
+        # repaints the dock separator in a second composition of the whole window after every
+        # frame (a third of the GUI thread's time under a software rasteriser)
+        for lab, longest in ((self.time_label, "t = 8.88888e-888 s"),
+                             (self.step_label, "step 888,888,888"),
+                             (self.compute_label, "8.88e+88 ms/step"),
+                             (self.fps_label, "888.8 fps"),
+                             (self.eta_label, "ETA 88 min 88 s")):
+            fixed_size(lab, longest, 90 if lab is not self.eta_label else 0)
         bar.addPermanentWidget(self.probe_label)
         bar.addPermanentWidget(self.progress)
         bar.addPermanentWidget(self.eta_label)
         for lab in (self.time_label, self.step_label, self.count_label, self.compute_label,
                     self.fps_label, self.renderer_label):
-            lab.setMinimumWidth(90)
+            if lab.minimumWidth() != lab.maximumWidth():
+                lab.setMinimumWidth(90)
             bar.addPermanentWidget(lab)
         self._progress_marks: list[tuple[float, float]] = []
         self._progress_started = False
@@ -960,6 +971,7 @@ class MainWindow(QMainWindow):
         if sec:
             self.compute_label.setText(f"{1e3 * sec:.3g} ms/step")
         self._update_progress(snapshot.time)
+        self._update_fps()
         if set(snapshot.attributes()) != set(self._attribute_items()):
             self._set_attributes(snapshot)
         self.snapshot_shown.emit(snapshot)
@@ -1251,6 +1263,8 @@ class MainWindow(QMainWindow):
             w.setEnabled(loaded and not self._running)
 
     def _update_fps(self) -> None:
+        """The frame rate in the status bar: every half second while idle (camera moves), with
+        each snapshot while running (``_show``), so a run adds no repaint of its own."""
         text = f"{self.view.fps():.1f} fps"
         if text != self.fps_label.text():          # a repaint composes the whole window
             self.fps_label.setText(text)
@@ -1336,6 +1350,18 @@ class MainWindow(QMainWindow):
     def closeEvent(self, event) -> None:
         self.shutdown()
         super().closeEvent(event)
+
+
+def fixed_size(label, longest: str, min_width: int = 0) -> None:
+    """Give ``label`` the fixed size of the text ``longest`` in its font (at least
+    ``min_width`` pixels wide): Qt then skips the layout request a new text would post
+    (``QWidget::updateGeometry`` does nothing for a widget whose minimum and maximum sizes are
+    equal); a longer text is clipped."""
+    text = label.text()
+    label.setText(longest)
+    hint = label.sizeHint()
+    label.setText(text)
+    label.setFixedSize(max(hint.width() + 4, min_width), hint.height())
 
 
 def format_duration(seconds: float) -> str:
