@@ -80,3 +80,39 @@ def test_next_snapshot_waits_a_rest_after_each_frame(qtbot, window):
         assert rest >= 0.9 * window.paint_rest * cost / 1e3, (k, rest, cost)
         checked += 1
     assert checked >= 3, (shown, swapped)
+
+
+def test_a_run_asks_the_main_window_for_no_new_layout(qtbot, window):
+    """The status bar's time, step, ms/step, fps, progress and ETA change with every snapshot
+    but keep their sizes: no layout request reaches the main window while a run steps (each one
+    had repainted the dock separator in a second composition of the whole window per frame),
+    and the window composes about once per snapshot shown."""
+    from PySide6.QtCore import QEvent, QObject
+
+    data = json.loads(CUBE.read_text())
+    data["maxSimulationTime"] = 1.0
+    wait_loaded(qtbot, window, data)
+    shown, swaps, layouts = [], [], []
+
+    class Spy(QObject):
+        def eventFilter(self, obj, event):
+            if event.type() == QEvent.Type.LayoutRequest and obj is window:
+                layouts.append(time.perf_counter())
+            return False
+
+    spy = Spy()
+    window.installEventFilter(spy)
+    window.snapshot_shown.connect(lambda s: shown.append(s.step))
+    window.view.frameSwapped.connect(lambda: swaps.append(1))
+    qtbot.mouseClick(window.start_button, Qt.MouseButton.LeftButton)
+    qtbot.waitUntil(lambda: len(shown) >= 3, timeout=30000)
+    layouts.clear()                       # Start itself relabels the button once
+    swaps.clear()
+    first = len(shown)
+    qtbot.waitUntil(lambda: len(shown) >= first + 6, timeout=30000)
+    frames, composed = len(shown) - first, len(swaps)
+    window.stop()
+    qtbot.waitUntil(lambda: not window._running, timeout=10000)
+    window.removeEventFilter(spy)
+    assert layouts == [], f"{len(layouts)} layout requests over {frames} snapshots"
+    assert composed <= frames + 2, (composed, frames)
