@@ -362,6 +362,17 @@ PARAMS: list[Param] = [
           "diffuses a few particle spacings within the tool-chip contact time; adiabatic, the "
           "rake-face layer overheats and softens), false otherwise (impacts such as the "
           "Taylor bar are adiabatic).", "sph", new=True),
+    Param("ductileDamage", "bool", "", DERIVED,
+          "Updated-Lagrangian solids: Johnson-Cook ductile damage with particle failure "
+          "(johnsonCookDamageTable of each material; a failed particle keeps no shear stress "
+          "and no tension). Default: false in CUTTING scenes, true otherwise. In a cut the "
+          "particles that stick to the rake face stay there and pile up plastic strain (5-13) "
+          "without end, so the damage of the library steels (4340 constants) fails a third of "
+          "that contact layer by 1 mm of cut, the chip slides on it and the thrust falls "
+          "(AISI 1045 case: 195 -> 145 N/mm over 0.5-1 mm of cut; without damage it stays at "
+          "about 190); a continuous chip of a ductile steel does not fracture there, and the "
+          "ETH Zurich meshfree cutting code (mfree_iwf) cuts without damage. true: damage in "
+          "cuts too (e.g. for segmented chips).", "sph", new=True),
     Param("toolHeatConduction", "bool", "", DERIVED,
           "Updated-Lagrangian solids on rigid surfaces (a cutting tool): the rigid body "
           "conducts heat on a grid of cells of the sample distance over its bounds, with its "

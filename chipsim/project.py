@@ -454,6 +454,8 @@ def _parse(data: dict, source: str | None) -> ProjectSpec:
         values["hourglassViscosity"] = 1.0 if family == "CUTTING" else 0.0
     if values["heatConduction"] is None:
         values["heatConduction"] = family == "CUTTING"
+    if values["ductileDamage"] is None:
+        values["ductileDamage"] = family != "CUTTING"
     if values["toolHeatConduction"] is None:
         values["toolHeatConduction"] = bool(values["heatConduction"])
     if values["courantNumber"] is None:

@@ -246,3 +246,21 @@ def test_material_model_arrays():
     assert math.isclose(arr.prm[0, P.E_C0], math.sqrt(arr.K[0] / 7830.0), rel_tol=1e-15)
     with pytest.raises(ProjectError):
         P.material_model_arrays(spec, ["Copper"])            # not in this project
+
+
+def test_ductile_damage_is_off_in_cuts_by_default():
+    """``ductileDamage``: the library Steel's Johnson-Cook damage (4340 constants) reaches the
+    solver's rows in a BLOCK scene, not in a CUTTING scene unless the project asks for it."""
+    steel = lookup("Steel")
+    block = project(blockMaterial="Steel")
+    cut_keys = {"sceneType": "SPH_CUTTING", "sphSolidModel": "updated-lagrangian",
+                "workpieceDimensions": [0.0016, 0.0005, 0.0001], "uncutChipThickness": 0.00015,
+                "cuttingEdgeCenter": [0.00004, 0.0, 0.0], "toolDimensions": [0.0006, 0.0008, 1e-4],
+                "feedRate": [-3.0, 0.0, 0.0]}
+    cut = parse_project(cut_keys)
+    cut_on = parse_project(dict(cut_keys, ductileDamage=True))
+    assert block["ductileDamage"] is True and cut["ductileDamage"] is False
+    for spec, on in ((block, True), (cut, False), (cut_on, True)):
+        row = P.material_model_arrays(spec, ["Steel"]).prm[0]
+        assert (row[P.D_1], row[P.D_2]) == ((steel.damageD1, steel.damageD2) if on else (0, 0))
+    assert steel.damageD1 > 0.0 and steel.damageD2 > 0.0

@@ -470,7 +470,9 @@ def parameter_row(m) -> tuple[int, int, np.ndarray]:
 
 def material_model_arrays(spec, material_names) -> MaterialArrays:
     """Model codes and parameter rows of ``material_names`` (row k = name k; the order of the
-    solver's ``state.material`` indices) from the resolved materials of ``spec``."""
+    solver's ``state.material`` indices) from the resolved materials of ``spec``; with the
+    project key ``ductileDamage`` false (the CUTTING default) every row has no damage
+    (D1 = D2 = 0)."""
     names = list(material_names)
     n = len(names)
     flow = np.zeros(n, np.int64)
@@ -486,6 +488,8 @@ def material_model_arrays(spec, material_names) -> MaterialArrays:
             raise ProjectError(f"material '{name}' is not a material of this project") from None
         m = m.resolved() if getattr(m, "shearModulus", None) is None else m
         flow[k], eos[k], prm[k] = parameter_row(m)
+        if not spec.values.get("ductileDamage", True):
+            prm[k, D_1] = prm[k, D_2] = 0.0
         G[k] = float(m.shearModulus)
         K[k] = bulk_modulus(m)
         rho0[k] = float(m.density)
