@@ -246,10 +246,79 @@ PLANE_RGBA = (90, 160, 235, 80)
 PLANE_BAND = 0.03
 
 
-def surface_geometry(snapshot, settings: RenderSettings):
+#: the rigid-body arrays (``Snapshot.rigid``) of a tool that conducts heat, surface number b:
+#: cell temperatures [K] and cell centres in the body frame [m] (``chipsim.solvers.tool_heat``)
+TOOL_TEMPERATURE, TOOL_CELLS = "tool_temperature_{}", "tool_cells_{}"
+
+
+def tool_vertex_temperatures(snapshot, number: int, surf) -> np.ndarray | None:
+    """Temperature [K] at each triangle vertex of rigid surface ``number`` of ``snapshot``
+    (``(3 t,)``): that of the tool cell nearest to the vertex in the body's frame; None where
+    the surface carries no temperature grid (an adiabatic tool, another solver)."""
+    T = snapshot.rigid.get(TOOL_TEMPERATURE.format(number))
+    cells = snapshot.rigid.get(TOOL_CELLS.format(number))
+    if T is None or cells is None or np.size(T) == 0:
+        return None
+    nearest = _nearest_cells(surf.triangles, np.asarray(cells, np.float64))
+    return np.asarray(T, np.float64)[nearest]
+
+
+#: vertex -> nearest cell of a surface's triangles (the body frame does not change)
+_NEAREST: dict = {}
+
+
+def _nearest_cells(triangles: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    key = (id(triangles), cells.shape, float(cells.sum()))
+    hit = _NEAREST.get(key)
+    if hit is not None and hit[0] is triangles:
+        return hit[1]
+    d = cells.shape[1]
+    verts = np.asarray(triangles, np.float64).reshape(-1, 3)[:, :d]
+    out = np.empty(verts.shape[0], np.int64)
+    for a in range(0, verts.shape[0], 1024):            # brute force, once per surface
+        v = verts[a:a + 1024]
+        out[a:a + 1024] = np.argmin(((v[:, None, :] - cells[None, :, :]) ** 2).sum(axis=2),
+                                    axis=1)
+    if len(_NEAREST) > 16:
+        _NEAREST.clear()
+    _NEAREST[key] = (triangles, out)
+    return out
+
+
+def tool_cell_quads(snapshot, number: int, surf, legend) -> tuple[np.ndarray, np.ndarray]:
+    """2D: the heat cells of rigid surface ``number`` as squares where the body is now, two
+    triangles each (``(6 c, 3)`` float32 [m]), in the colour of the cell's temperature on
+    ``legend``'s map and range (``(6 c, 4)`` uint8)."""
+    T = np.asarray(snapshot.rigid[TOOL_TEMPERATURE.format(number)], np.float64)
+    c = np.asarray(snapshot.rigid[TOOL_CELLS.format(number)], np.float64)[:, :2]
+    xs = np.unique(np.round(c[:, 0], 12))
+    h = 0.5 * (float(np.min(np.diff(xs))) if xs.size > 1 else 1.0)
+    corners = np.array([[-h, -h], [h, -h], [h, h], [-h, -h], [h, h], [-h, h]])
+    q = np.zeros((c.shape[0], 6, 3))
+    q[:, :, :2] = c[:, None, :] + corners[None, :, :]
+    q[:, :, :2] += np.asarray(surf.offset[:2], np.float64)
+    rgb = _heat_colors(T, legend)
+    qcol = np.repeat(np.c_[rgb, np.full(T.size, 255, np.uint8)].astype(np.uint8), 6, axis=0)
+    return q.reshape(-1, 3).astype(np.float32), qcol
+
+
+def _heat_colors(T: np.ndarray, legend) -> np.ndarray:
+    if legend.kind == "constant":             # the particles all at one temperature
+        return np.tile(cm.constant_color(legend.colormap), (T.size, 1)).astype(np.uint8)
+    return cm.map_scalars(T, legend.vmin, legend.vmax, legend.colormap)
+
+
+def surface_geometry(snapshot, settings: RenderSettings, legend=None):
     """(positions (3 t, 3), normals (3 t, 3), colours (3 t, 4) uint8, opaque vertex count,
     outline lines (2 e, 3), outline colours (2 e, 3) uint8) of the rigid surfaces and
-    symmetry planes of ``snapshot`` (empty arrays when there are none or they are off)."""
+    symmetry planes of ``snapshot`` (empty arrays when there are none or they are off).
+
+    Coloured by temperature (``legend`` the particles' scalar legend of ``temperature``), a
+    tool that conducts heat is drawn in the temperatures of its cells on the particles' colour
+    map and range (2D: the cells as squares, ``tool_cell_quads``, over the surface; the
+    surface's vertices in the colour of their nearest cell, ``tool_vertex_temperatures``), so
+    the heat flowing from the chip into the tool shows; every other surface is grey, or its
+    material's colour by material."""
     pos, nrm, col = [np.zeros((0, 3))], [np.zeros((0, 3))], [np.zeros((0, 4), np.uint8)]
     lines, lcol = [np.zeros((0, 3))], [np.zeros((0, 3), np.uint8)]
     if not settings.rigid_surfaces:
@@ -259,17 +328,24 @@ def surface_geometry(snapshot, settings: RenderSettings):
     lift = np.array([0.0, 0.0, 1e-3 * size]) if snapshot.dim == 2 else np.zeros(3)
     by_material = settings.attribute == "material"
     section = slab_range(snapshot, settings) if snapshot.dim == 3 else None
-    for surf in snapshot.surfaces:
+    by_heat = (legend is not None and settings.attribute == "temperature"
+               and legend.kind in ("scalar", "constant"))
+    for number, surf in enumerate(snapshot.surfaces):
         if surface_hidden(surf, snapshot, settings):
             continue
         tri3 = surf.world_triangles()
         nrm3 = surf.normals
+        heat = tool_vertex_temperatures(snapshot, number, surf) if by_heat else None
+        if heat is not None:
+            heat = heat.reshape(-1, 3)
         if section is not None and tri3.shape[0]:
             # a clipping slab: only the surface within it (the tool's section, seen through
             # its cut; the faces in front of the slab would hide it)
             axis, a, b = section
             keep = (tri3[:, :, axis].max(axis=1) >= a) & (tri3[:, :, axis].min(axis=1) <= b)
             tri3, nrm3 = tri3[keep], nrm3[keep]
+            if heat is not None:
+                heat = heat[keep]
         tri = tri3.reshape(-1, 3)
         if tri.shape[0] == 0:
             continue
@@ -277,9 +353,21 @@ def surface_geometry(snapshot, settings: RenderSettings):
             rgb = cm.palette_color(surf.material).astype(np.uint8)
         else:
             rgb = np.array(SURFACE_GREY, np.uint8)
+        if heat is not None and snapshot.dim == 2:
+            # the heat cells themselves, one flat square each, just in front of the surface
+            # (a triangle of the outline's fan spans the whole tool: its vertex colours would
+            # smear the field into bands); the surface under them fills the staircase edge
+            quads, qcol = tool_cell_quads(snapshot, number, surf, legend)
+            pos.append(quads + 0.5 * lift.astype(np.float32))
+            nrm.append(np.tile(np.array([0.0, 0.0, 1.0], np.float32), (quads.shape[0], 1)))
+            col.append(qcol)
         pos.append(tri)
         nrm.append(nrm3.reshape(-1, 3))
-        col.append(np.tile(np.r_[rgb, 255].astype(np.uint8), (tri.shape[0], 1)))
+        if heat is not None:
+            rgb_v = _heat_colors(heat.ravel(), legend)
+            col.append(np.c_[rgb_v, np.full(rgb_v.shape[0], 255, np.uint8)].astype(np.uint8))
+        else:
+            col.append(np.tile(np.r_[rgb, 255].astype(np.uint8), (tri.shape[0], 1)))
         edge = surf.world_outline()
         if edge.shape[0]:
             lines.append(edge + lift)
@@ -589,7 +677,7 @@ def build_render_data(snapshot, settings: RenderSettings,
         lines.append(seg)
         line_colors.append(np.full((seg.shape[0], 3), 150, np.uint8))
 
-    mpos, mnrm, mcol, opaque, slines, slcol = surface_geometry(snapshot, settings)
+    mpos, mnrm, mcol, opaque, slines, slcol = surface_geometry(snapshot, settings, legend)
     lines.append(slines)
     line_colors.append(slcol)
 

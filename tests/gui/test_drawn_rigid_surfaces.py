@@ -133,3 +133,52 @@ def test_the_symmetry_plane_is_drawn_under_the_bar(qtbot, window, renderer):
     outside = ~tool_mask(view.camera, Quad, w, h, erode=0) & \
         (np.abs(off.astype(int) - bg).max(axis=2) <= 3)
     assert (np.abs(on.astype(int) - bg).max(axis=2) <= 3)[outside].mean() > 0.99
+
+
+@pytest.mark.parametrize("renderer", ["modern", "legacy"])
+def test_the_tool_shows_its_temperature(qtbot, window, renderer, tmp_path):
+    """A saved cut whose conducting tool holds a known temperature field (from 500 K at its
+    lowest cell to 1,000 K at its highest, linear in y; the particles spread over 290-1,200 K),
+    opened in the window and coloured
+    by temperature (flat shading: exact colours): inside the tool each pixel has the colour of
+    the heat cell under it on the particles' colour map and range, and the tool shows more
+    than one colour."""
+    import json
+
+    from chipsim import Simulation
+    from chipsim.project import parse_project
+    cut = json.loads(OXLEY.read_text())
+    cut.update(sampleDistanceTable=[{"material": "Steel", "value": 3e-5},
+                                    {"material": "Tool", "value": 3e-5}],
+               workpieceDimensions=[0.0008, 0.0004, 0.0001], fixedLayerHeight=9e-5,
+               fixedColumnWidth=9e-5)
+    sim = Simulation.from_spec(parse_project(cut))
+    sim.step(2)
+    st = sim.state
+    cells = st.rigid["tool_cells_0"]
+    y = cells[:, 1]
+    field = 500.0 + 500.0 * (y - y.min()) / (y.max() - y.min())
+    st.rigid["tool_temperature_0"][:] = field
+    st.extra["temperature"][:] = np.linspace(290.0, 1200.0, st.n)
+    path = sim.save(tmp_path / "state.h5")
+    wait_loaded(qtbot, window, str(path))
+    window.set_renderer(renderer)
+    window.set_attribute("temperature")
+    window.flat.setChecked(True)
+    window.view.update_settings(show_legend=False, show_fixed=False)
+    snap = window.snapshot
+    (tool,) = snap.surfaces
+    img = image_array(window.view.grab_image())
+    h, w = img.shape[:2]
+    legend = window.view.data.legend
+    assert legend.kind == "scalar" and legend.vmax > legend.vmin + 100.0
+    inside = tool_mask(window.view.camera, tool, w, h, erode=3)
+    centres = np.c_[cells + tool.offset[:2], np.zeros(len(cells))]
+    pix = np.rint(project(window.view.camera, centres, w, h) - 0.5).astype(int)
+    ok = (pix[:, 0] >= 0) & (pix[:, 0] < w) & (pix[:, 1] >= 0) & (pix[:, 1] < h)
+    ok[ok] &= inside[pix[ok, 1], pix[ok, 0]]
+    assert ok.sum() > 100
+    want = cm.map_scalars(field[ok], legend.vmin, legend.vmax, legend.colormap).astype(int)
+    got = img[pix[ok, 1], pix[ok, 0]].astype(int)
+    assert (np.abs(got - want).max(axis=1) <= 3).mean() > 0.95
+    assert len({tuple(c) for c in got // 8}) > 5

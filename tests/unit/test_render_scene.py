@@ -110,3 +110,52 @@ def test_hidden_inside_keeps_the_outer_layers():
     # small scenes and huge grids are not culled
     assert not hidden_inside(pts[:20], r[:20]).any()
     assert not hidden_inside(pts, r, max_cells=100).any()
+
+
+def test_a_conducting_tool_is_drawn_in_its_cell_temperatures():
+    """Coloured by temperature, the tool of a cut is drawn in the temperatures of its heat
+    cells (a known field written into the grid: T = 300 K + 2e6 K/m x y in the body frame), on
+    the particles' colour map and range: every vertex in the colour of its nearest cell
+    (scipy's cKDTree as the reference); by speed it is grey."""
+    from scipy.spatial import cKDTree
+
+    from chipsim import Simulation
+    from chipsim.project import parse_project
+    from chipsim.render.scene import SURFACE_GREY
+    cut = {"sceneType": "SPH_CUTTING", "sphSolidModel": "updated-lagrangian",
+           "workpieceDimensions": [0.0006, 0.0003, 0.0001], "uncutChipThickness": 0.0001,
+           "cuttingEdgeCenter": [0.00003, 0.0, 0.0], "cuttingAngle": 0.0, "wedgeAngle": 80.0,
+           "toolDimensions": [0.0003, 0.0003, 0.0001], "feedRate": [-10.0, 0.0, 0.0],
+           "fixedLayerHeight": 1.6e-5, "fixedColumnWidth": 1.6e-5,
+           "sampleDistanceTable": [{"material": "Steel", "value": 3e-5},
+                                   {"material": "Tool", "value": 3e-5}]}
+    sim = Simulation.from_spec(parse_project(cut))
+    sim.step(2)
+    st = sim.state
+    cells = st.rigid["tool_cells_0"]
+    st.rigid["tool_temperature_0"][:] = 300.0 + 2e6 * cells[:, 1]
+    st.extra["temperature"][:] = np.linspace(290.0, 1200.0, st.n)   # the particles' range
+    snap = Snapshot.from_simulation(sim)
+    (tool,) = snap.surfaces
+    data = build_render_data(snap, RenderSettings(attribute="temperature"))
+    assert data.legend.kind == "scalar"
+    verts = tool.triangles.reshape(-1, 3)[:, :2].astype(np.float64)
+    nearest = cKDTree(cells).query(verts)[1]
+    want = cm.map_scalars(300.0 + 2e6 * cells[nearest, 1], data.legend.vmin, data.legend.vmax,
+                          data.legend.colormap)
+    # first the cells as squares (six vertices each) in the colour of their own temperature,
+    # centred on the cells where the tool is now, then the surface's own triangles
+    nq = 6 * cells.shape[0]
+    assert data.mesh_opaque == nq + verts.shape[0]
+    square = cm.map_scalars(300.0 + 2e6 * cells[:, 1], data.legend.vmin, data.legend.vmax,
+                            data.legend.colormap)
+    assert np.array_equal(data.mesh_colors[:nq, :3], np.repeat(square, 6, axis=0))
+    centres = data.mesh_positions[:nq, :2].reshape(-1, 6, 2).mean(axis=1)
+    np.testing.assert_allclose(centres, cells + tool.offset[:2], atol=1e-9)
+    got = data.mesh_colors[nq:data.mesh_opaque, :3]
+    assert got.shape == want.shape
+    # (a vertex equally far from two cells may take either)
+    assert (np.abs(got.astype(int) - want.astype(int)).max(axis=1) == 0).mean() > 0.97
+    assert len({tuple(c) for c in square}) > 5               # a field, not one colour
+    grey = build_render_data(snap, RenderSettings(attribute="speed"))
+    assert np.all(grey.mesh_colors[:grey.mesh_opaque, :3] == np.array(SURFACE_GREY))
