@@ -54,6 +54,16 @@ equation, and it does not vanish in a cut (2.4 % of the tool's work over 0.3 mm 
 2.5 % in a block thrown onto a floor, so it is not in). The pass also copies ``rho_new``,
 ``T_new`` back.
 
+Pass 2 in 2D, each pair once (``pass2_2d_pairs`` + ``pass2_2d_gather``, the default without
+mirror planes, ``ul_solid.HALF_PAIRS``): the thread of ``i`` evaluates the pairs ``i < j`` of its
+row (the upper part of the full list, ``half_map``) and writes the pair's terms into both of its
+list entries, ``m_j U`` into ``(i, j)`` and ``-m_i U`` into ``(j, i)`` (every entry has one
+writer: no races, no atomics); then the gather sums each row in its order. The sums run over the
+same terms in the same order as ``pass2_2d``, grouped so that the neighbour's mass comes last
+(``m_j (fr (b . x_ij))`` instead of ``b . (m_j fr x_ij)``): the same forces to round-off
+(relative 1e-14 per evaluation), serial and parallel identical to the bit. Half the kernel
+evaluations, square roots and divisions of the pass.
+
 Kernel gradient: the kernel's own, or (``tc``, cubic spline) the Thomas & Couchman (1992)
 gradient that keeps ``|dW/dr|`` at its maximum inside ``r < H/3`` (``grad_factor``).
 
@@ -982,6 +992,179 @@ def pass2_2d(B, active, free, start, index, kg, kw, H, sg, sw, tc, as_eps, n_exp
                 acc0 -= pi * g0
                 acc1 -= pi * g1
                 heat += 0.5 * pi * (dv0 * g0 + dv1 * g1)
+        a[i, 0] += acc0
+        a[i, 1] += acc1
+        if use_hg:
+            e[i] += dt * heat
+
+
+# ----------------------------------------------------------------------------------------------
+# pass 2 over each pair once (2D): a pair pass and a per-particle gather
+# ----------------------------------------------------------------------------------------------
+
+@njit(cache=True, nogil=True)
+def half_map(start, index):
+    """For a symmetric full CSR list with ascending rows (``filter_pairs``): ``upper: (n,)
+    int64``, the first entry of row ``i`` with ``j > i``, and ``mirror: (nnz,) int64``, for
+    every entry ``q = (i, j)`` the entry ``(j, i)`` of row ``j`` (the same pair seen from
+    ``j``). Returns ``ok = False`` when the list is not symmetric. One serial
+    pass with a cursor per row (the rows' lower parts are met in ascending order of ``i``)."""
+    n = start.shape[0] - 1
+    upper = np.empty(n, np.int64)
+    cursor = np.empty(n, np.int64)
+    for i in range(n):
+        q = start[i]
+        e = start[i + 1]
+        cursor[i] = q
+        while q < e and index[q] < i:
+            q += 1
+        upper[i] = q
+    mirror = np.empty(index.shape[0], np.int64)
+    ok = True
+    for i in range(n):
+        for q in range(upper[i], start[i + 1]):
+            j = index[q]
+            c = cursor[j]
+            if c >= upper[j] or index[c] != i:
+                ok = False
+                mirror[q] = q
+                continue
+            mirror[q] = c
+            mirror[c] = q
+            cursor[j] = c + 1
+    for i in range(n):
+        if cursor[i] != upper[i]:
+            ok = False
+    return upper, mirror, ok
+
+
+@twin(fastmath=FMA)
+def pass2_2d_pairs(B, free, start, index, upper, mirror, kg, kw, H, sg, sw, tc, as_eps, n_exp,
+                   A, hg, W):
+    """Pass 2 in 2D, the pair terms, each pair ``i < j`` once (by the thread of ``i``):
+    ``U = fr ((P_i + P_j + f^n (R_i + R_j)) x_ij - Pi_ij x_ij)`` and the hourglass heating
+    ``h = 1/2 Pi_ij fr v_ij . x_ij``, the same terms as ``pass2_2d`` grouped so that the mass
+    comes last; written to both entries of the pair in ``W: (nnz, 3)``: ``(m_j U, m_j h)`` to
+    the entry ``(i, j)`` of row ``i``, ``(-m_i U, m_i h)`` to the entry ``(j, i)`` of row ``j``
+    (``mirror``), zeros for a pair beyond the support. Every entry has one writer (its pair):
+    no races. Rows of fixed particles are not written (the gather skips them)."""
+    n = B.shape[0]
+    H2 = H * H
+    eps2 = 0.0025 * H2
+    use_hg = hg > 0.0
+    use_as = as_eps > 0.0
+    fused = fused_path(kg, kw)
+    n4 = n_exp == 4.0
+    for i in prange(n):
+        e = start[i + 1]
+        if upper[i] >= e:
+            continue
+        fi = free[i]
+        # (the particle's own values in locals: the stores to W would otherwise reload them)
+        xi0 = B[i, 0]
+        xi1 = B[i, 1]
+        mi = B[i, 2]
+        q0 = B[i, 3]
+        q1 = B[i, 4]
+        q2 = B[i, 5]
+        q3 = B[i, 6]
+        r0 = B[i, 7]
+        r1 = B[i, 8]
+        r2i = B[i, 9]
+        r3 = B[i, 10]
+        wi = 0.5 * B[i, 11]
+        l0 = B[i, 12]
+        l1 = B[i, 13]
+        l2 = B[i, 14]
+        l3 = B[i, 15]
+        yi0 = A[i, 0]
+        yi1 = A[i, 1]
+        vi0 = A[i, 2]
+        vi1 = A[i, 3]
+        rhoi = A[i, 5]
+        ci = A[i, 6]
+        for k in range(upper[i], e):
+            j = index[k]
+            fj = free[j]
+            if not (fi or fj):
+                continue
+            c = mirror[k]
+            dx0 = xi0 - B[j, 0]
+            dx1 = xi1 - B[j, 1]
+            r2 = dx0 * dx0 + dx1 * dx1
+            if r2 >= H2:
+                W[k, 0] = 0.0
+                W[k, 1] = 0.0
+                W[k, 2] = 0.0
+                W[c, 0] = 0.0
+                W[c, 1] = 0.0
+                W[c, 2] = 0.0
+                continue
+            r = math.sqrt(r2)
+            fr, wv = _pair_kernel(kg, kw, fused, r, H, sg, sw, tc, use_as)
+            b0 = q0 + B[j, 3]
+            b1 = q1 + B[j, 4]
+            b2 = q2 + B[j, 5]
+            b3 = q3 + B[j, 6]
+            if use_as:
+                f = wv * (wi + 0.5 * B[j, 11])
+                if n4:
+                    f = f * f
+                    f = f * f
+                else:
+                    f = f ** n_exp
+                b0 += f * (r0 + B[j, 7])
+                b1 += f * (r1 + B[j, 8])
+                b2 += f * (r2i + B[j, 9])
+                b3 += f * (r3 + B[j, 10])
+            u0 = b0 * dx0 + b1 * dx1
+            u1 = b2 * dx0 + b3 * dx1
+            hh = 0.0
+            if use_hg:
+                # hourglass viscosity: the non-affine part of the mid-step relative velocity
+                e0 = yi0 - A[j, 0]
+                e1 = yi1 - A[j, 1]
+                dv0 = vi0 - A[j, 2]
+                dv1 = vi1 - A[j, 3]
+                w0 = dv0 - 0.5 * ((l0 + B[j, 12]) * e0 + (l1 + B[j, 13]) * e1)
+                w1 = dv1 - 0.5 * ((l2 + B[j, 14]) * e0 + (l3 + B[j, 15]) * e1)
+                pi = (-hg * (ci + A[j, 6]) * 0.5 * H * (w0 * e0 + w1 * e1)
+                      / ((e0 * e0 + e1 * e1 + eps2) * (rhoi + A[j, 5])))
+                u0 -= pi * dx0
+                u1 -= pi * dx1
+                hh = 0.5 * pi * fr * (dv0 * dx0 + dv1 * dx1)
+            u0 *= fr
+            u1 *= fr
+            mj = B[j, 2]
+            W[k, 0] = mj * u0
+            W[k, 1] = mj * u1
+            W[k, 2] = mj * hh
+            W[c, 0] = -mi * u0
+            W[c, 1] = -mi * u1
+            W[c, 2] = mi * hh
+
+
+@twin(fastmath=FMA)
+def pass2_2d_gather(active, free, start, W, rho, rho_new, T, T_new, a, hg, e, dt):
+    """Pass 2 in 2D, the sums over the row of each free active particle in its order:
+    ``a_i += sum W[:, :2]``, the hourglass heating ``e_i += dt sum W[:, 2]``
+    (``pass2_2d_pairs``); copies ``rho_new``, ``T_new`` back."""
+    n = active.shape[0]
+    use_hg = hg > 0.0
+    for i in prange(n):
+        if not active[i]:
+            continue
+        rho[i] = rho_new[i]
+        T[i] = T_new[i]
+        if not free[i]:
+            continue
+        acc0 = 0.0
+        acc1 = 0.0
+        heat = 0.0
+        for k in range(start[i], start[i + 1]):
+            acc0 += W[k, 0]
+            acc1 += W[k, 1]
+            heat += W[k, 2]
         a[i, 0] += acc0
         a[i, 1] += acc1
         if use_hg:

@@ -134,6 +134,9 @@ SERIAL_BELOW = 256
 #: heat conduction is applied in lumps of this fraction of the shortest diffusion time of a
 #: particle, ``rho cp h^2 / k`` (``conduction_interval``)
 CONDUCTION_FRACTION = 0.002
+#: 2D without mirror planes: pass 2 visits each pair once (``ul_kernels.pass2_2d_pairs``, then
+#: a per-particle gather in the row order), instead of twice (``pass2_2d``)
+HALF_PAIRS = True
 #: temperature of the particles of other models [K]
 ROOM_TEMPERATURE = 293.15
 
@@ -331,6 +334,12 @@ class UpdatedLagrangianSolid(SolidModel):
         self._index = np.zeros(0, np.int32)
         self._ext = (self.active, self.free, state.material)   # with the ghost rows (mirror)
         self._ghosts = (np.zeros(0, np.int64), np.zeros(0, np.int64))
+        # pair-once passes (HALF_PAIRS): the rows' first upper entries, the pairs' slots, the
+        # pair terms
+        self.half = HALF_PAIRS and d == 2 and not self.mirror
+        self._upper = np.zeros(n, np.int64)
+        self._mirror_slot = np.zeros(0, np.int64)
+        self.W2 = np.zeros((0, 3))
         self._primed = bool(resume)
         self.notes += thin_clamp_warnings(spec, self.H)
         self.notes.append(
@@ -375,8 +384,21 @@ class UpdatedLagrangianSolid(SolidModel):
                                                        np.ascontiguousarray(group))
             if self.mirror:
                 self._add_ghosts(state, v.cutoff)
+            elif self.half:
+                self._half_lists()
             self._seen = key
         return self._start, self._index
+
+    def _half_lists(self) -> None:
+        """The pair slots of the pair-once passes for the lists just filtered (``half_map``);
+        the pair-term arrays grow with some slack."""
+        upper, mirror, ok = UK.half_map(self._start, self._index)
+        if not ok:                              # (a filtered Verlet list is symmetric)
+            raise RuntimeError("updated-Lagrangian solid: neighbour list not symmetric")
+        self._upper, self._mirror_slot = upper, mirror
+        nnz = self._index.shape[0]
+        if self.W2.shape[0] < nnz:
+            self.W2 = np.zeros((nnz + nnz // 8 + 16, 3))
 
     def _add_ghosts(self, state, cutoff: float) -> None:
         """Ghost rows of the mirror planes (``symmetry.py``) for the neighbour lists just
@@ -433,7 +455,15 @@ class UpdatedLagrangianSolid(SolidModel):
             (UK.pass1_3d.parallel if par else UK.pass1_3d.serial)(*args1, self.work)
         if mp:
             SY.fill_ghosts_B(self.B, state.n, src, gmask, mp.Q, mp.normal, mp.offset)
-        if self.dim == 2:
+        if self.half:
+            (UK.pass2_2d_pairs.parallel if par else UK.pass2_2d_pairs.serial)(
+                self.B, free, start, index, self._upper, self._mirror_slot, self.kg, self.kw,
+                self.H, self.sg, self.sw, self.tc, self.as_eps, self.as_n, self.A, self.hg,
+                self.W2)
+            (UK.pass2_2d_gather.parallel if par else UK.pass2_2d_gather.serial)(
+                active, free, start, self.W2, state.rho, self.rho_new, T, self.T_new, state.a,
+                self.hg, ex["internal_energy"], dt)
+        elif self.dim == 2:
             (UK.pass2_2d.parallel if par else UK.pass2_2d.serial)(*args2)
         else:
             (UK.pass2_3d.parallel if par else UK.pass2_3d.serial)(*args2)
