@@ -1,7 +1,8 @@
 """The pair-once pass 2 of the 2D updated-Lagrangian solid (``ul_kernels.pass2_2d_pairs`` +
-``pass2_2d_gather``, ``ul_solid.HALF_PAIRS``): the pair slots of ``half_map`` against a brute
-force, the same accelerations and heating as the pass over every pair twice (``pass2_2d``) to
-round-off, over a run of a sheared, hourglass-damped block, and serial = parallel to the bit."""
+``pass2_2d_gather``, ``ul_solid.HALF_PAIRS``: 2D with the hourglass viscosity): the pair slots
+of ``half_map`` against a brute force, the same accelerations and heating as the pass over
+every pair twice (``pass2_2d``) to round-off, over a run of a sheared, hourglass-damped block,
+serial = parallel to the bit, and where it is not used."""
 
 import numpy as np
 import pytest
@@ -101,10 +102,21 @@ def test_pair_once_kernels_serial_equals_parallel():
     assert np.abs(outs[0][1]).max() > 0.0
 
 
+def test_without_hourglass_viscosity_2d_keeps_the_pass_over_every_pair():
+    d = {"sceneType": "SPH_BODIES", "dimension": 2, "smoothingLength": 3e-3,
+         "sphSolidModel": "updated-lagrangian", "hourglassViscosity": 0.0,
+         "materialTable": [{"material": "M", "baseMaterial": "Rubber"}],
+         "gravityTable": [{"material": "M", "value": 0.0}],
+         "sampleDistanceTable": [{"material": "M", "value": 1e-3}],
+         "bodies": [{"name": "b", "material": "M",
+                     "geometry": {"box": {"center": [0.0, 0.0], "size": [6e-3, 6e-3]}}}]}
+    assert not Simulation.from_dict(d).solver.solid_model.half
+
+
 @pytest.mark.parametrize("dim", [3])
 def test_3d_keeps_the_pass_over_every_pair(dim):
     d = {"sceneType": "SPH_BODIES", "dimension": dim, "smoothingLength": 3e-3,
-         "sphSolidModel": "updated-lagrangian",
+         "sphSolidModel": "updated-lagrangian", "hourglassViscosity": 1.0,
          "materialTable": [{"material": "M", "baseMaterial": "Rubber"}],
          "gravityTable": [{"material": "M", "value": 0.0}],
          "sampleDistanceTable": [{"material": "M", "value": 1e-3}],

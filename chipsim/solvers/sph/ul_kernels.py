@@ -54,8 +54,8 @@ equation, and it does not vanish in a cut (2.4 % of the tool's work over 0.3 mm 
 2.5 % in a block thrown onto a floor, so it is not in). The pass also copies ``rho_new``,
 ``T_new`` back.
 
-Pass 2 in 2D, each pair once (``pass2_2d_pairs`` + ``pass2_2d_gather``, the default without
-mirror planes, ``ul_solid.HALF_PAIRS``): the thread of ``i`` evaluates the pairs ``i < j`` of its
+Pass 2 in 2D, each pair once (``pass2_2d_pairs`` + ``pass2_2d_gather``; with the hourglass
+viscosity and without mirror planes, ``ul_solid.HALF_PAIRS``): the thread of ``i`` evaluates the pairs ``i < j`` of its
 row (the upper part of the full list, ``half_map``) and writes the pair's terms into both of its
 list entries, ``m_j U`` into ``(i, j)`` and ``-m_i U`` into ``(j, i)`` (every entry has one
 writer: no races, no atomics); then the gather sums each row in its order. The sums run over the

@@ -134,8 +134,13 @@ SERIAL_BELOW = 256
 #: heat conduction is applied in lumps of this fraction of the shortest diffusion time of a
 #: particle, ``rho cp h^2 / k`` (``conduction_interval``)
 CONDUCTION_FRACTION = 0.002
-#: 2D without mirror planes: pass 2 visits each pair once (``ul_kernels.pass2_2d_pairs``, then
-#: a per-particle gather in the row order), instead of twice (``pass2_2d``)
+#: 2D with the hourglass viscosity (CUTTING scenes) and without mirror planes: pass 2 visits
+#: each pair once (``ul_kernels.pass2_2d_pairs``, then a per-particle gather in the row order)
+#: instead of twice (``pass2_2d``). Only there: the hourglass term (a division and some 25
+#: operations per pair) is what the pair-once pass halves; without it the pair term is cheap and
+#: the pair-term array (24 bytes per list entry, written twice, read once) costs more than it
+#: saves (benchmarks/ul_speed.py, one run: the shipped cut 1.19x faster; rings 0.88x and the
+#: 2,000-particle Taylor bar 0.96x with it, so they keep ``pass2_2d``)
 HALF_PAIRS = True
 #: temperature of the particles of other models [K]
 ROOM_TEMPERATURE = 293.15
@@ -336,7 +341,7 @@ class UpdatedLagrangianSolid(SolidModel):
         self._ghosts = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         # pair-once passes (HALF_PAIRS): the rows' first upper entries, the pairs' slots, the
         # pair terms
-        self.half = HALF_PAIRS and d == 2 and not self.mirror
+        self.half = HALF_PAIRS and d == 2 and not self.mirror and self.hg > 0.0
         self._upper = np.zeros(n, np.int64)
         self._mirror_slot = np.zeros(0, np.int64)
         self.W2 = np.zeros((0, 3))
