@@ -260,8 +260,10 @@ PARAMS: list[Param] = [
           choices=("tait", "linear"), new=True),
     Param("pressureSolver", "enum", "", "wcsph",
           "\"wcsph\": weakly compressible SPH with the equation of state; \"pcisph\": "
-          "predictive-corrective incompressible SPH (seed 3.3.3).", "sph",
-          choices=("wcsph", "pcisph"), new=True),
+          "predictive-corrective incompressible SPH (seed 3.3.3); \"dfsph\": divergence-free "
+          "SPH (Bender & Koschier 2015, 2017: a constant-density and a divergence-free "
+          "pressure solver per step; fluids with walls, no free solids).", "sph",
+          choices=("wcsph", "pcisph", "dfsph"), new=True),
     Param("sphSoundSpeed", "float", "m/s", DERIVED,
           "Reference speed of sound c0 of the fluids (weakly compressible SPH: about 10 x the "
           "largest flow speed). Default: chosen from the scene, 10 x the largest expected "
@@ -408,6 +410,20 @@ PARAMS: list[Param] = [
     Param("pcisphDensityError", "float", "", 0.01,
           "PCISPH: iterate until the largest density error is below this fraction of the "
           "rest density (eta, seed 3.3.3).", "sph", positive=True, new=True),
+    Param("dfsphDensityError", "float", "", 0.0005,
+          "DFSPH: the constant-density solver iterates until the mean compression of the "
+          "fluid particles (predicted density above the rest density) is below this fraction "
+          "of the rest density.", "sph", positive=True, new=True),
+    Param("dfsphMaxDensityError", "float", "", 0.01,
+          "DFSPH: and until the largest compression of a fluid particle is below this "
+          "fraction of the rest density.", "sph", positive=True, new=True),
+    Param("dfsphDivergenceError", "float", "", 0.001,
+          "DFSPH: the divergence-free solver iterates until the mean rate of compression times "
+          "the time step is below this fraction of the rest density.", "sph", positive=True,
+          new=True),
+    Param("dfsphMaxIterations", "int", "", 100,
+          "DFSPH: most iterations of each of its two pressure solvers per step.", "sph",
+          minimum=1, new=True),
     _mat_table("gammaTable", "", "Unused.", section="sph",
                deprecated="gammaTable is deprecated (user guide 4.6) and ignored"),
 ]

@@ -10,7 +10,7 @@ One step (``chipsim.solvers.base``: kick - drift - pre_step - step - kick - post
 - ``step``: gravity per material, solid forces (``solid.py``: bonded pairs, no neighbour
   search), penalty contact between bodies (``contact.py``), contact with rigid surfaces
   (``chipsim.solvers.contact``, key ``rigidSurfaces``), fluid density, pressure and forces
-  (``fluid.py``, PCISPH in ``pcisph.py``);
+  (``fluid.py``, PCISPH in ``pcisph.py``, DFSPH in ``dfsph.py``);
 - ``post_step``: continuity corrector ``rho(t + dt) = rho(t) + dt drho/dt`` with the rate of
   the force pass (positions x(t + dt), half-step velocities v(t + dt/2): time-centred like the
   drift of the positions; the pressure of the force pass came from the predictor);
@@ -56,6 +56,7 @@ from chipsim.solvers.shared_kernels import max_displacement2 as _max_displacemen
 from chipsim.solvers.sph import boundary as B
 from chipsim.solvers.sph import contact as C
 from chipsim.solvers.sph import density_diffusion as DD
+from chipsim.solvers.sph.dfsph import DFSPH
 from chipsim.solvers.sph import fluid as FL
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph import shifting as SH
@@ -149,6 +150,12 @@ class SPHSolver(Solver):
         self.free = np.ascontiguousarray(~state.fixed)
         self.V = np.ascontiguousarray(state.m / self.rho0[mat])
         self.has_fluid = bool(np.any((role == FLUID) & self.free))
+        if self.has_fluid and spec["pressureSolver"] == "dfsph" and \
+                np.any((role == SOLID) & self.free):
+            raise ProjectError("pressureSolver \"dfsph\" takes fluids with walls (boundary or "
+                               "fixed particles) only: the fluid's pressure on free solids is "
+                               "not modelled; use \"wcsph\" or \"pcisph\"",
+                               key="pressureSolver", source=spec.source)
         # fixed rigid bodies as implicit surfaces (key rigidSurfaces), before the solid model
         self.surfaces = RigidSurfaces.build(spec, state, self.bodies)
 
@@ -233,13 +240,17 @@ class SPHSolver(Solver):
         self.clamp = bool(spec["clampNegativePressure"])
         self.continuity = spec["densityMethod"] == "continuity"
         self.pcisph = spec["pressureSolver"] == "pcisph"
+        self.dfsph = spec["pressureSolver"] == "dfsph"
+        #: pressure from a solver (PCISPH, DFSPH), not from an equation of state
+        self.incompressible = self.pcisph or self.dfsph
         self.av = (float(spec["artificialViscosityAlpha"]), float(spec["artificialViscosityBeta"]))
         self.lap_mode = 0 if spec["viscosityLaplacian"] == "brookshaw" else 1
         # delta-SPH density diffusion: weakly compressible with continuity density only
-        self.delta = float(spec["densityDiffusion"]) if self.continuity and not self.pcisph \
-            else 0.0
+        self.delta = float(spec["densityDiffusion"]) if self.continuity and \
+            not self.incompressible else 0.0
         # particle shifting (Lind et al. 2012): weakly compressible with continuity density
-        self.shifting = bool(spec["particleShifting"]) and self.continuity and not self.pcisph
+        self.shifting = bool(spec["particleShifting"]) and self.continuity and \
+            not self.incompressible
         self.collisions = False
         if self.has_fluid:
             self._init_fluid(state, resume)
@@ -250,7 +261,7 @@ class SPHSolver(Solver):
         self.spacing = min((spec.materials[state.material_names[k]].sampleDistance
                             for k in free_mats), default=self.spacing)
         acoustic = [c0[k] for k in free_mats
-                    if not (self.pcisph and mats[k].kind == "fluid")]
+                    if not (self.incompressible and mats[k].kind == "fluid")]
         self.speed = max(acoustic, default=0.0)
         # the viscous bound only for particles whose model applies the viscosity: fluids and
         # the total-Lagrangian solids (not the updated-Lagrangian solid)
@@ -377,7 +388,8 @@ class SPHSolver(Solver):
             state.rho[fluid] = self.rho0[state.material[fluid]]
             if not self.continuity or self.pcisph:
                 self._scale_fluid_masses(state)
-            elif self.spec["hydrostaticStart"]:
+            elif self.spec["hydrostaticStart"] and not self.dfsph:
+                # (DFSPH keeps rho0 and starts from the hydrostatic pressure: dfsph.py)
                 s_f = min(self.spec.materials[state.material_names[k]].sampleDistance
                           for k in np.unique(state.material[fluid]))
                 set_ = FL.hydrostatic_start(state.x, state.v, state.body, self.role,
@@ -386,6 +398,11 @@ class SPHSolver(Solver):
                 if set_:
                     self.notes.append(f"fluid bodies {set_} at rest on a wall: start in "
                                       "hydrostatic equilibrium")
+        if self.dfsph:
+            s_f = min(self.spec.materials[state.material_names[k]].sampleDistance
+                      for k in np.unique(state.material[fluid]))
+            self.dfsph_solver = DFSPH(self, state, s_f, resume)
+            self.kick_skip = np.ascontiguousarray(state.fixed | fluid)
         if self.pcisph:
             k = int(np.unique(state.material[fluid])[0])
             s_f = self.spec.materials[state.material_names[k]].sampleDistance
@@ -395,7 +412,7 @@ class SPHSolver(Solver):
         self.notes.append(
             f"fluid: {'continuity' if self.continuity else 'summation'} density, "
             f"{'Tait' if self.eos == FL.TAIT else 'linear'} equation of state, "
-            f"{'PCISPH' if self.pcisph else 'WCSPH'}, c0 = "
+            f"{'PCISPH' if self.pcisph else 'DFSPH' if self.dfsph else 'WCSPH'}, c0 = "
             + ", ".join(f"{self.c0[k]:.4g}" for k in np.unique(state.material[fluid])) + " m/s"
             + (f"; density diffusion delta = {self.delta:g} (Antuono et al. 2010)"
                if self.delta > 0.0 else "")
@@ -485,10 +502,15 @@ class SPHSolver(Solver):
             v.build(x)             # raises SimulationError naming a non-finite particle
 
     def kick(self, state, dt_half: float) -> None:
-        _kick(state.v, state.a, state.fixed, dt_half)
+        # DFSPH moves its fluid particles' velocities itself (drift and step)
+        skip = self.kick_skip if (self.dfsph and self.has_fluid) else state.fixed
+        _kick(state.v, state.a, skip, dt_half)
 
     def drift(self, state, dt: float) -> None:
-        if self.has_fluid and self.continuity and not self.pcisph:
+        if self.dfsph and self.has_fluid:
+            # DFSPH: v* = v + dt a_nonpressure, the constant-density solver on v*
+            self.dfsph_solver.advect(state, dt)
+        if self.has_fluid and self.continuity and not self.incompressible:
             # continuity density, predictor: rho(t + dt) ~ rho(t) + dt drho/dt(t)
             FL.predict_density(state.rho, self.rho_old, state.extra["sph_drho"], self.role, dt)
         _drift(state.x, state.v, dt)
@@ -530,13 +552,15 @@ class SPHSolver(Solver):
         if self.has_fluid:
             if self.pcisph:
                 pcisph_pressure(self, state)
+            elif self.dfsph:
+                self.dfsph_solver.project(state, float(state.dt))
             else:
                 self._fluid_density(state)
                 self._fluid_forces(state)
 
     def _fluid_forces(self, state) -> None:
         v = self.verlet
-        want = self.continuity and not self.pcisph
+        want = self.continuity and not self.incompressible
         FL.fluid_forces(state.x, state.v, state.m, state.rho, state.extra["sph_pressure"],
                         self.Vb, state.material, self.role, self.free, self.rho0, self.c_av,
                         self.visc, v.start, v.index, self.kernel_codes[1], self.kernel_codes[2],
@@ -553,7 +577,7 @@ class SPHSolver(Solver):
         self._first_fluid_step = False
 
     def post_step(self, state) -> None:
-        if self.has_fluid and self.continuity and not self.pcisph:
+        if self.has_fluid and self.continuity and not self.incompressible:
             # corrector: rho(t + dt) = rho(t) + dt drho/dt(x(t + dt), v(t + dt/2))
             FL.correct_density(state.rho, self.rho_old, state.extra["sph_drho"], self.drho,
                                self.role, state.dt)
