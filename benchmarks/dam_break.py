@@ -6,11 +6,17 @@ fluid key at its default (sound speed from the scene, delta-SPH, Tait, artificia
 sets other smoothing lengths for comparison (2 dx: the default of solid scenes). Each run goes to T = t sqrt(2 g / L) = 3 and compares the
 surge front Z = x / L with Martin & Moyce (1952).
 
+Solvers: ``wcsph`` (the default), ``pcisph``, ``wcsph-shift`` (particleShifting) and ``dfsph``
+(pressureSolver "dfsph", ``chipsim.solvers.sph.dfsph``); the ``iter/step`` column is the mean
+number of pressure iterations per step (PCISPH; DFSPH constant-density + divergence-free).
+After the table: each run's wall time over WCSPH's at the same resolution, the time to
+solution at (nearly) equal error, since the solvers' front errors at one resolution are alike.
+
 Prints a table and writes benchmarks/out/dam_break.csv (one row per run),
 benchmarks/out/dam_break_front.csv (Z against T of every run) and benchmarks/out/dam_break.png.
 
     NUMBA_NUM_THREADS=1 python benchmarks/dam_break.py [--per 20 40 60] [--solvers wcsph pcisph
-                                                      wcsph-shift]
+                                                      wcsph-shift dfsph]
                                                       [--h 2.6 2.0] [--pysph PYTHON]
     NUMBA_NUM_THREADS=1 python benchmarks/dam_break.py --tank [--solvers wcsph pcisph] [--eta]
 
@@ -23,6 +29,10 @@ every 0.05 s over 1-2 s), and the mean offset; ``--eta`` sets pcisphDensityError
 ``--pysph`` runs PySPH 1.0b2's own dam_break_2d (WCSPH, hdx 1.3, c0 = 10 sqrt(2 g H), the same
 geometry at L = 1 m) at the same resolutions with that interpreter, timed the same way (wall
 time of the whole run, one thread), its front measured the same way.
+
+``cpu s``: the process's CPU time over the run (PySPH: its subprocess's), which a loaded
+machine changes less than the wall time (both include numba's compilation where a kernel was
+not cached yet: run twice).
 """
 
 from __future__ import annotations
@@ -56,23 +66,36 @@ def run(solver: str, per: int, hfac: float):
     elif solver != "wcsph":
         extra["pressureSolver"] = solver
     t0 = time.perf_counter()
+    c0 = time.process_time()
     sim, s = D.dam_break(L=L, per_L=per, **extra)
     area0 = D.fluid_area(sim, s)
-    steps = [0]
+    steps = [0, 0, 0]             # steps, pressure iterations (PCISPH; DFSPH density, divergence)
+
+    def count(sm):
+        steps[0] += 1
+        if solver == "pcisph":
+            steps[1] += sm.solver._pci["iterations"]
+        elif solver == "dfsph":
+            steps[1] += sm.solver.dfsph_solver.iterations
+            steps[2] += sm.solver.dfsph_solver.div_iterations
+
     rows = []
     tscale = (L / (2 * D.G)) ** 0.5
     import sph_cases
     for T, Z in sph_cases.MARTIN_MOYCE:
         if T > 3.0:
             break
-        sim.run(until=T * tscale, callback=lambda sm: steps.__setitem__(0, steps[0] + 1))
+        sim.run(until=T * tscale, callback=count)
         rows.append((float(T), D.surge_front(sim, s) / L, float(Z)))
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     err = [z / Z - 1 for T, z, Z in rows]
     late = [z / Z - 1 for T, z, Z in rows if T >= 1.8]
     fluid = int((~sim.state.fixed).sum())
     return dict(solver=solver, per_L=per, h_factor=hfac, fluid_particles=fluid,
-                steps=steps[0], wall_s=round(wall, 2),
+                steps=steps[0], wall_s=round(wall, 2), cpu_s=round(cpu, 2),
+                iterations=f"{steps[1] / max(steps[0], 1):.1f}" + (
+                    f" + {steps[2] / max(steps[0], 1):.1f}" if solver == "dfsph" else ""),
                 max_err_pct=round(100 * max(err, key=abs), 2),
                 max_err_late_pct=round(100 * max(late, key=abs), 2),
                 volume_change_pct=round(100 * (D.fluid_area(sim, s) / area0 - 1), 3),
@@ -119,12 +142,20 @@ def run_pysph(python: str, per: int):
     if ex.returncode:
         print(f"PySPH not usable with {python}: {ex.stderr.strip()[-200:]}")
         return None
+    import resource
+
+    def child_cpu():
+        ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return ru.ru_utime + ru.ru_stime
+
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
+        c0 = child_cpu()
         proc = subprocess.run([python, os.path.join(ex.stdout.strip(), "dam_break_2d.py"),
                                "--dx", repr(1.0 / per), "--tf", "0.7", "-d", tmp,
                                "--pfreq", "10"], capture_output=True, text=True, cwd=tmp)
         wall = time.perf_counter() - t0
+        cpu = child_cpu() - c0
         log = open(os.path.join(tmp, "dam_break_2d.log")).read() \
             if os.path.exists(os.path.join(tmp, "dam_break_2d.log")) else ""
         res = subprocess.run([python, "-c", _PYSPH_FRONT, tmp, repr(1.0 / per)],
@@ -141,7 +172,8 @@ def run_pysph(python: str, per: int):
     late = [z / e - 1 for t, z, e in rows if t >= 1.8]
     ended = "" if T.max() >= 2.99 else f" (stopped at T = {T.max():.2f}: rc {proc.returncode})"
     return dict(solver="pysph", per_L=per, h_factor=2.6, fluid_particles=data["n"],
-                steps=max(steps, default=0), wall_s=round(wall, 2),
+                steps=max(steps, default=0), wall_s=round(wall, 2), cpu_s=round(cpu, 2),
+                iterations="",
                 max_err_pct=round(100 * max(err, key=abs), 2),
                 max_err_late_pct=round(100 * max(late, key=abs), 2) if late else float("nan"),
                 volume_change_pct=float("nan"), c0=round(10 * (2 * 9.81 * 2.0) ** 0.5, 3),
@@ -183,7 +215,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--per", type=int, nargs="+", default=[20, 40, 60])
     ap.add_argument("--solvers", nargs="+", default=["wcsph", "pcisph"],
-                    choices=["wcsph", "pcisph", "wcsph-shift"])
+                    choices=["wcsph", "pcisph", "wcsph-shift", "dfsph"])
     ap.add_argument("--h", type=float, nargs="+", default=[FLUID_H_FACTOR])
     ap.add_argument("--name", default="dam_break",
                     help="stem of the files written to benchmarks/out/")
@@ -205,8 +237,8 @@ def main() -> None:
                   f"{r['wall_s']:>7.0f}", flush=True)
         return
     results, curves = [], []
-    head = (f"{'solver':11} {'L/n':>5} {'H/dx':>5} {'fluid':>6} {'steps':>6} {'wall s':>8} "
-            f"{'c0':>6} {'max err T<=3':>12} {'T>=1.8':>7} {'dV %':>6}")
+    head = (f"{'solver':11} {'L/n':>5} {'H/dx':>5} {'fluid':>6} {'steps':>6} {'iter/step':>11} "
+            f"{'wall s':>8} {'cpu s':>7} {'c0':>6} {'max err T<=3':>12} {'T>=1.8':>7} {'dV %':>6}")
     print(head)
     for solver in a.solvers:
         for hfac in a.h:
@@ -216,7 +248,7 @@ def main() -> None:
                 curves += [dict(solver=solver, per_L=per, h_factor=hfac, T=T, Z=z, Z_exp=Z)
                            for T, z, Z in rows]
                 print(f"{solver:11} {per:>5} {hfac:>5} {r['fluid_particles']:>6} {r['steps']:>6} "
-                      f"{r['wall_s']:>8.1f} {r['c0']:>6.2f} {r['max_err_pct']:>+11.1f}% "
+                      f"{r['iterations']:>11} {r['wall_s']:>8.1f} {r['cpu_s']:>7.1f} {r['c0']:>6.2f} {r['max_err_pct']:>+11.1f}% "
                       f"{r['max_err_late_pct']:>+6.1f}% {r['volume_change_pct']:>+6.2f}",
                       flush=True)
     if a.pysph:
@@ -229,8 +261,19 @@ def main() -> None:
             curves += [dict(solver="pysph", per_L=per, h_factor=2.6, T=T, Z=z, Z_exp=Z)
                        for T, z, Z in rows]
             print(f"{'pysph':11} {per:>5} {2.6:>5} {r['fluid_particles']:>6} {r['steps']:>6} "
-                  f"{r['wall_s']:>8.1f} {r['c0']:>6.2f} {r['max_err_pct']:>+11.1f}% "
+                  f"{'':>11} {r['wall_s']:>8.1f} {r['cpu_s']:>7.1f} {r['c0']:>6.2f} {r['max_err_pct']:>+11.1f}% "
                   f"{r['max_err_late_pct']:>+6.1f}%     -- {r['note']}", flush=True)
+    # time to solution: the wall time of each run against WCSPH's at the same resolution (the
+    # front errors of the solvers at one resolution are alike, so this is the time at equal
+    # error; compare the error columns)
+    base = {r["per_L"]: r for r in results if r["solver"] == "wcsph"}
+    if base:
+        print("\nwall (cpu) time / WCSPH's at the same L/n (front error in brackets):")
+        for r in results:
+            b = base.get(r["per_L"])
+            if b is not None and r["solver"] != "wcsph":
+                print(f"  {r['solver']:11} L/{r['per_L']}: {r['wall_s'] / b['wall_s']:.2f} "
+                      f"({r['cpu_s'] / b['cpu_s']:.2f}) ({r['max_err_pct']:+.1f} %)")
     for r in results:
         r.setdefault("note", "")
     with open(os.path.join(OUT, f"{a.name}.csv"), "w", newline="") as fh:
