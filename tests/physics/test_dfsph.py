@@ -100,8 +100,8 @@ def dam_break_L20():
 
 @pytest.mark.xfail(strict=True, reason="issue 17 acceptance not met by DFSPH either: at L/20 "
                    "the surge front runs +8.4 % / +11.1 % / +9.9 % ahead of Martin & Moyce at "
-                   "T = 0.84 / 1.19 / 1.43 (WCSPH +11.2 %, PCISPH +8.0 %, PySPH +9.9 % at the "
-                   "same T: benchmarks/dam_break.py), within 6.4 % from T = 1.8 on")
+                   "T = 0.84 / 1.19 / 1.43 (the largest errors of WCSPH +11.2 %, PCISPH +8.0 %, "
+                   "PySPH +9.9 %: benchmarks/dam_break.py), within 6.4 % from T = 1.8 on")
 def test_dfsph_dam_break_front_within_10_percent_at_L20(dam_break_L20):
     """Issue 17: the surge front within 10 % of Martin & Moyce for T <= 3 at L/20."""
     _, _, _, rows = dam_break_L20

@@ -47,7 +47,7 @@ Pressure and rate:
   particle ``i`` alone changes its own ``Drho_i/Dt`` by exactly ``-dt p_i / (rho_i alpha_i)``
   (Bender & Koschier's factor, ``rho_i / (|sum_j m_j grad W_ij|^2 + sum_j |m_j grad W_ij|^2)``,
   with the walls' terms; ``m_i m_j`` for their ``m_j^2``, the same for equal masses; checked
-  against the dense system in ``tests/unit/test_dfsph.py``).
+  against the dense system in ``tests/unit/test_dfsph_kernels.py``).
 - Constant-density solver: predicted density ``rho*_i = rho_i + dt Drho_i/Dt(v*)``; each
   iteration adds ``dp_i = omega (rho*_i - rho0) rho_i alpha_i / dt^2`` [Pa] (their ``kappa_i =
   (rho*_i - rho0) alpha_i / dt^2 = p_i / rho_i``, relaxed by ``OMEGA``) to the pressure, which
@@ -105,7 +105,7 @@ DIV_MIN_NEIGHBOURS = 0.6
 #: the constant-density solver iterates at least this many times
 MIN_DENSITY_ITERATIONS = 2
 #: Jacobi relaxation of both solvers. ``alpha`` is the exact diagonal of the pressure system
-#: (``tests/unit/test_dfsph.py``), but the system is not diagonally dominant: in a still tank
+#: (``tests/unit/test_dfsph_kernels.py``), but the system is not diagonally dominant: in a still tank
 #: at the fluid default H = 2.6 dx the eigenvalues of diag^-1 A reach 2.88, so the plain
 #: DFSPH step (1) diverges (it did, in the first step of a still tank); 0.5 (IISPH's omega,
 #: Ihmsen et al. 2014) keeps omega lambda_max < 2.
