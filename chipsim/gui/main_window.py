@@ -540,8 +540,11 @@ class MainWindow(QMainWindow):
                              (self.step_label, "step 888,888,888"),
                              (self.compute_label, "8.88e+88 ms/step"),
                              (self.fps_label, "888.8 fps"),
-                             (self.eta_label, "ETA 88 min 88 s")):
-            fixed_size(lab, longest, 90 if lab is not self.eta_label else 0)
+                             (self.eta_label, "ETA 88 min 88 s"),
+                             # the particle under a resting pointer is probed anew with every
+                             # snapshot (longer texts are clipped; the tooltip has them all)
+                             (self.probe_label, "#888,888 Workpiece: plastic strain 8.888e+88")):
+            fixed_size(lab, longest, 90 if lab not in (self.eta_label, self.probe_label) else 0)
         bar.addPermanentWidget(self.probe_label)
         bar.addPermanentWidget(self.progress)
         bar.addPermanentWidget(self.eta_label)

@@ -104,7 +104,11 @@ def test_a_run_asks_the_main_window_for_no_new_layout(qtbot, window):
     window.installEventFilter(spy)
     window.snapshot_shown.connect(lambda s: shown.append(s.step))
     window.view.frameSwapped.connect(lambda: swaps.append(1))
-    qtbot.mouseClick(window.start_button, Qt.MouseButton.LeftButton)
+    # Start without the pointer on a button (a hovered button's tooltip and hover state are
+    # the user's doing, not the run's)
+    from PySide6.QtGui import QCursor
+    QCursor.setPos(window.mapToGlobal(window.rect().bottomRight()) + window.rect().bottomRight())
+    window.start()
     qtbot.waitUntil(lambda: len(shown) >= 3, timeout=30000)
     layouts.clear()                       # Start itself relabels the button once
     swaps.clear()
