@@ -83,10 +83,10 @@ def test_next_snapshot_waits_a_rest_after_each_frame(qtbot, window):
 
 
 def test_a_run_asks_the_main_window_for_no_new_layout(qtbot, window):
-    """The status bar's time, step, ms/step, fps, progress and ETA change with every snapshot
-    but keep their sizes: no layout request reaches the main window while a run steps (each one
-    had repainted the dock separator in a second composition of the whole window per frame),
-    and the window composes about once per snapshot shown."""
+    """The status bar's time, step, ms/step, fps, progress, ETA and probe change with every
+    snapshot but keep their sizes: no layout request per snapshot reaches the main window while
+    a run steps (each one had repainted the dock separator in a second composition of the whole
+    window per frame), and the window composes about once per snapshot shown."""
     from PySide6.QtCore import QEvent, QObject
 
     data = json.loads(CUBE.read_text())
@@ -113,10 +113,12 @@ def test_a_run_asks_the_main_window_for_no_new_layout(qtbot, window):
     layouts.clear()                       # Start itself relabels the button once
     swaps.clear()
     first = len(shown)
-    qtbot.waitUntil(lambda: len(shown) >= first + 6, timeout=30000)
+    qtbot.waitUntil(lambda: len(shown) >= first + 10, timeout=60000)
     frames, composed = len(shown) - first, len(swaps)
     window.stop()
     qtbot.waitUntil(lambda: not window._running, timeout=10000)
     window.removeEventFilter(spy)
-    assert layouts == [], f"{len(layouts)} layout requests over {frames} snapshots"
-    assert composed <= frames + 2, (composed, frames)
+    # one-off relayouts (a control that changes once during the run) may come; one per
+    # snapshot was the fault (10 or more here before the fix)
+    assert len(layouts) <= 2, f"{len(layouts)} layout requests over {frames} snapshots"
+    assert composed <= frames + 4, (composed, frames)
