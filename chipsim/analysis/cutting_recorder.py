@@ -8,7 +8,8 @@ issue): ``cutting_force``, ``thrust_force`` [N/mm, steady-state means], ``window
 ``cut_length`` [mm], ``chip_thickness`` [mm], ``chip_ratio``, ``shear_angle`` [deg],
 ``peak_temperature`` [K], ``peak_plastic_strain``, plus context (the hottest tool cell
 ``tool_peak_temperature`` [K], NaN for an adiabatic tool; the tool-chip contact length
-``contact_length`` [mm]; uncut chip thickness, the
+``contact_length`` [mm]; the edge's share of the forces ``edge_cutting_force``,
+``edge_thrust_force`` [N/mm]; uncut chip thickness, the
 kinematic chip ratio, Merchant's angles from the forces, the interface temperature, the rule of
 the window, the mass or time scaling used: none).
 
@@ -21,7 +22,10 @@ oscillations), ``Fc, Ft`` [N/mm] the cutting and thrust force per width, ``chip_
 temperature of the workpiece particles touching the rake face, ``T_tool_max`` [K] the hottest
 cell of a tool that conducts heat (``toolHeatConduction``; NaN for an adiabatic tool),
 ``contact_length`` [mm] the tool-chip contact length along the rake face
-(``cutting.rake_contact_length``).
+(``cutting.rake_contact_length``), ``Fc_edge, Ft_edge, Fc_flank, Ft_flank`` [N/mm] the parts
+of ``Fc, Ft`` that act on the cutting edge and on the flank (``cutting.tool_contact_split``;
+the rake face carries the rest), averaged like the total (NaN where the tool is not a rigid
+surface).
 """
 
 from __future__ import annotations
@@ -36,7 +40,8 @@ from chipsim.analysis import cutting as CU
 #: steps per row of forces.csv
 EVERY = 200
 COLUMNS = ["time", "cut_length", "Fx", "Fy", "Fz", "Fc", "Ft", "chip_thickness", "T_max",
-           "eps_p_max", "T_interface", "T_tool_max", "contact_length"]
+           "eps_p_max", "T_interface", "T_tool_max", "contact_length", "Fc_edge", "Ft_edge",
+           "Fc_flank", "Ft_flank"]
 
 
 class CuttingRecorder:
@@ -51,11 +56,13 @@ class CuttingRecorder:
         self.rows: list[list[float]] = []
         self._sum = np.zeros(3)
         self._count = 0
+        self._zone_sum = np.zeros(4)              # Fc, Ft of the edge and of the flank
+        self._zones = self._zone_source(sim)
         # the tool force through the one way to read it (Simulation.tool_force, the solver's
         # body_forces); NaN where the solver does not report it
         f = sim.tool_force()
         self.has_force = f is not None and bool(np.isfinite(f).all())
-        self._sample(sim, force=f if f is not None else np.full(3, math.nan))
+        self._sample(sim, f if f is not None else np.full(3, math.nan), np.full(4, math.nan))
 
     @classmethod
     def attach(cls, sim, out_dir: Path | None, every: int = EVERY) -> "CuttingRecorder | None":
@@ -68,16 +75,44 @@ class CuttingRecorder:
         if f is not None:
             self._sum += f
             self._count += 1
+            if self._zones is not None:
+                self._zone_sum += self._zone_forces(sim)
         if sim.steps % self.every == 0:
-            mean = self._sum / self._count if self._count else np.full(3, math.nan)
-            self._sum[:] = 0.0
-            self._count = 0
-            self._sample(sim, mean)
+            self._flush(sim)
+
+    def _flush(self, sim) -> None:
+        n = self._count
+        mean = self._sum / n if n else np.full(3, math.nan)
+        zones = self._zone_sum / n if n and self._zones is not None else np.full(4, math.nan)
+        self._sum[:] = 0.0
+        self._zone_sum[:] = 0.0
+        self._count = 0
+        self._sample(sim, mean, zones)
+
+    def _zone_source(self, sim):
+        """``(surfaces, tool index, clearance angle [deg], radius [m])`` when the tool is a
+        rigid surface whose contacts can be split into rake face, edge and flank, else None."""
+        S = getattr(sim.solver, "surfaces", None)
+        names = getattr(S, "names", None)
+        if S is None or names is None or "tool" not in names:
+            return None
+        v = sim.spec.values
+        clearance = 90.0 - v["wedgeAngle"] - v["cuttingAngle"]
+        wp = sim.state.body == self.workpiece
+        radius = float(np.median(sim.state.radius[wp])) if wp.any() else 0.0
+        return S, names.index("tool"), clearance, radius
+
+    def _zone_forces(self, sim) -> np.ndarray:
+        S, tool, clearance, radius = self._zones
+        on_tool = S.cb == tool
+        z = CU.tool_contact_split(self.setup, S.pf[on_tool], S.pc[on_tool], S.time, clearance,
+                                  radius)
+        return np.array([z["edge"]["Fc"], z["edge"]["Ft"], z["flank"]["Fc"], z["flank"]["Ft"]])
 
     def _masks(self, st):
         return (st.body == self.workpiece) & ~st.fixed
 
-    def _sample(self, sim, force) -> None:
+    def _sample(self, sim, force, zones) -> None:
         st = sim.state
         su = self.setup
         free = self._masks(st)
@@ -94,7 +129,8 @@ class CuttingRecorder:
         row = [st.time, su.cut_length(st.time) * 1e3, *[float(v) for v in force], fc, ft,
                chip["chip_thickness"] * 1e3, t_max, e_max, t_int,
                max(tool) if tool else math.nan,
-               CU.rake_contact_length(su, st.x, st.radius, free, st.time) * 1e3]
+               CU.rake_contact_length(su, st.x, st.radius, free, st.time) * 1e3,
+               *[float(z) for z in zones]]
         self.rows.append(row)
         if self.csv is not None:
             self.csv.append(row)
@@ -114,8 +150,7 @@ class CuttingRecorder:
     def finish(self, sim) -> dict:
         """Close ``forces.csv`` and return the ``"cutting"`` summary (module docstring)."""
         if self._count:
-            self._sample(sim, self._sum / self._count)
-            self._count = 0
+            self._flush(sim)
         if self.csv is not None:
             self.csv.close()
         rows = np.array(self.rows, np.float64)
@@ -155,6 +190,8 @@ class CuttingRecorder:
             "cutting_speed": su.speed,
             "interface_temperature": mean("T_interface"),
             "contact_length": mean("contact_length"),
+            "edge_cutting_force": mean("Fc_edge"),
+            "edge_thrust_force": mean("Ft_edge"),
             "chip_ratio_kinematic_final": final["chip_ratio_kinematic"],
             "force_per": "mm of depth (2D plane strain)" if su.dim == 2 else
                          f"mm of workpiece width ({su.width * 1e3:g} mm)",
