@@ -9,7 +9,9 @@ Every case is the shipped ``projects/cutting/aisi1045_oxley.json`` (rake -7 deg,
     seedrake    the seed's rake angles -5, 0, 5, 30 deg
     thickness   h = 0.1, 0.15, 0.2 mm at the same spacing
     resolution  h / 10 and h / 20
-    lattice     cubic and hcp (triangular) sampling of the workpiece
+    lattice     cubic and hcp (triangular) sampling of the workpiece (the hcp spacing the one
+                nearest the case's that fills h with whole rows: 14.43 um, 12 rows of 12.5 um,
+                at h / 10; the cubic lattice has 10 rows of 15 um)
     slice       2D plane strain against a 3D slice four particles thick between two mirror
                 planes (``symmetryPlanes`` on both faces: plane strain through the slice)
 
@@ -25,7 +27,9 @@ angle (Merchant 1945) beside the flow stress in shear ``k_sz`` that the last sta
 carry on that plane (``err_circle = tau_s / k_sz - 1``: forces, chip ratio and stress field
 consistent through Merchant's force circle), and the tool-chip contact length ``lc_mm``
 along the rake face (``chipsim.analysis.cutting.rake_contact_length``) against Oxley's theory's
-0.442 mm (``err_lc``).
+0.442 mm (``err_lc``), the depth of cut ``h_cut_mm`` (how far below the uncut surface the
+machined surface lies behind the tool: ``h`` where the edge parts chip and workpiece at its own
+height) and the cutting force on the edge itself ``Fc_edge`` (within a particle radius of it).
 
 Prints a table, writes ``cutting.csv`` and ``cutting.png`` (forces and chip ratio against the
 rake angle where rake cases ran) into ``--out``; each case's run folder (``forces.csv``,
@@ -63,7 +67,8 @@ OXLEY_CONTACT_LENGTH = 0.442
 FIELDS = ["case", "rake_deg", "h_mm", "dx_um", "h_over_dx", "lattice", "particles", "steps",
           "wall_s", "particle_steps_per_s", "cut_mm", "Fc", "Ft", "chip_mm", "chip_ratio",
           "chip_ratio_kin", "phi_chip", "phi_merchant", "tau_s_MPa", "k_sz_MPa", "err_circle",
-          "T_peak_K", "T_interface_K", "T_tool_K", "eps_p_peak", "lc_mm", "err_Fc", "err_Ft",
+          "T_peak_K", "T_interface_K", "T_tool_K", "eps_p_peak", "lc_mm", "h_cut_mm", "Fc_edge",
+          "err_Fc", "err_Ft",
           "err_chip", "err_lc", "status"]
 
 
@@ -102,6 +107,12 @@ def project_for(overrides: dict, cut_mm: float | None, dx_over_h: float, extra: 
     d.update(overrides)
     h = d["uncutChipThickness"]
     dx = h * dx_over_h * f
+    if d.get("samplingLattice") == "hcp" and not slice3d:
+        # the triangular lattice's rows are dx sqrt(3)/2 apart: take the spacing nearest dx
+        # that fills h with whole rows, as the cubic lattice does, so the edge passes midway
+        # between two rows in both (the scene anchors the top row half a row below the top)
+        rows = max(1, round(h / (dx * math.sqrt(3.0) / 2.0)))
+        dx = h / rows * 2.0 / math.sqrt(3.0)
     d["sampleDistanceTable"] = [{"material": "Steel", "value": dx},
                                 {"material": "Tool", "value": dx}]
     if "smoothingLength" in d:
@@ -169,7 +180,8 @@ def run_case(name, d: dict, args, out: Path) -> dict:
                k_sz_MPa=k_sz, err_circle=tau / k_sz - 1.0,
                T_peak_K=c.get("peak_temperature"), T_interface_K=c.get("interface_temperature"),
                T_tool_K=c.get("tool_peak_temperature"), eps_p_peak=c.get("peak_plastic_strain"),
-               lc_mm=c.get("contact_length"))
+               lc_mm=c.get("contact_length"), h_cut_mm=c.get("cut_depth"),
+               Fc_edge=c.get("edge_cutting_force"))
     if d["cuttingAngle"] == -7.0 and abs(h - 0.15e-3) < 1e-9:
         row.update(err_Fc=fc / OXLEY["cutting_force"] - 1, err_Ft=ft / OXLEY["thrust_force"] - 1,
                    err_chip=(row["chip_mm"] or math.nan) / OXLEY["chip_thickness"] - 1,

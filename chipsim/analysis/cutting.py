@@ -38,6 +38,12 @@ Frame (``chipsim.generator.scenes.tool_shape``): y is up, the tool moves along x
   radii between touching neighbours along ``u``. Oxley's theory gives ``l_c`` from its stress
   distribution (``benchmarks/oxley_model.py``): the friction force is the interface shear
   stress times ``l_c``, so a short contact lowers the thrust.
+- depth of cut ``h_cut`` [m] (``cut_depth``): how far below the uncut surface the machined
+  surface lies behind the tool, ``y_top - max(y_i + r_i)`` over the workpiece particles
+  ``DEPTH_BAND = (1 h, 3 h)`` behind the edge (clear of the flank, which rises away from
+  the machined surface). It equals ``h`` where the edge parts chip and workpiece at its own
+  height; more where material from below the edge was drawn into the chip (forces grow
+  with it, about in proportion).
 - Merchant's force circle, the consistency of forces, chip ratio and stress field: the shear
   force on the shear plane ``F_s = F'c cos phi - F't sin phi`` over its length ``h / sin phi``
   is the shear-plane stress ``tau_s = F_s sin phi / h`` (``shear_plane_stress``), which must
@@ -56,6 +62,8 @@ import numpy as np
 
 #: the rake-coordinate band of the chip thickness measure, in uncut chip thicknesses
 BAND = (2.0, 3.0)
+#: the band behind the edge of the depth-of-cut measure, in uncut chip thicknesses
+DEPTH_BAND = (1.0, 3.0)
 #: the steady-state window starts at this fraction of the final cut length
 WINDOW_FROM = 0.5
 #: percentile of the chip particles' distance from the rake face taken as the chip's back
@@ -218,6 +226,23 @@ def rake_contact_length(setup: CuttingSetup, x, radius, chip_mask, t: float) -> 
     gaps = np.diff(us) > CONTACT_GAP * rs[1:]
     last = int(np.argmax(gaps)) if gaps.any() else us.size - 1
     return float(max(0.0, us[last] + rs[last]))
+
+
+def cut_depth(setup: CuttingSetup, x, radius, mask, t: float) -> float:
+    """Depth of cut ``h_cut`` [m] (module docstring): the uncut surface ``y_top`` less the top
+    of the machined surface, the highest ``y + r`` of the particles in ``mask`` (the free
+    workpiece) between ``DEPTH_BAND`` uncut chip thicknesses behind the edge and below the
+    edge's height plus ``h`` (the chip rises ahead of the edge, never behind it). NaN
+    before the edge has moved ``DEPTH_BAND[0] h`` into the workpiece."""
+    x = np.asarray(x)
+    edge = setup.edge(t)
+    behind = -setup.sign * (x[:, 0] - edge[0])           # distance behind the edge, along -s
+    h = setup.h
+    sel = (mask & (behind > DEPTH_BAND[0] * h) & (behind < DEPTH_BAND[1] * h)
+           & (x[:, 1] < edge[1] + h))
+    if setup.cut_length(t) < DEPTH_BAND[0] * h or not sel.any():
+        return math.nan
+    return float(setup.y_top - np.max(x[sel, 1] + np.asarray(radius)[sel]))
 
 
 def steady_window(times, cut_lengths) -> tuple[float, float]:

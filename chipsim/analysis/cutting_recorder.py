@@ -9,7 +9,7 @@ issue): ``cutting_force``, ``thrust_force`` [N/mm, steady-state means], ``window
 ``peak_temperature`` [K], ``peak_plastic_strain``, plus context (the hottest tool cell
 ``tool_peak_temperature`` [K], NaN for an adiabatic tool; the tool-chip contact length
 ``contact_length`` [mm]; the edge's share of the forces ``edge_cutting_force``,
-``edge_thrust_force`` [N/mm]; uncut chip thickness, the
+``edge_thrust_force`` [N/mm]; the depth of cut ``cut_depth`` [mm]; uncut chip thickness, the
 kinematic chip ratio, Merchant's angles from the forces, the interface temperature, the rule of
 the window, the mass or time scaling used: none).
 
@@ -25,7 +25,9 @@ cell of a tool that conducts heat (``toolHeatConduction``; NaN for an adiabatic 
 (``cutting.rake_contact_length``), ``Fc_edge, Ft_edge, Fc_flank, Ft_flank`` [N/mm] the parts
 of ``Fc, Ft`` that act on the cutting edge and on the flank (``cutting.tool_contact_split``;
 the rake face carries the rest), averaged like the total (NaN where the tool is not a rigid
-surface).
+surface), ``cut_depth`` [mm] the depth of cut, how far below the uncut surface the machined
+surface lies behind the tool (``cutting.cut_depth``; the uncut chip thickness where the edge
+parts chip and workpiece at its height).
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ from chipsim.analysis import cutting as CU
 EVERY = 200
 COLUMNS = ["time", "cut_length", "Fx", "Fy", "Fz", "Fc", "Ft", "chip_thickness", "T_max",
            "eps_p_max", "T_interface", "T_tool_max", "contact_length", "Fc_edge", "Ft_edge",
-           "Fc_flank", "Ft_flank"]
+           "Fc_flank", "Ft_flank", "cut_depth"]
 
 
 class CuttingRecorder:
@@ -130,7 +132,8 @@ class CuttingRecorder:
                chip["chip_thickness"] * 1e3, t_max, e_max, t_int,
                max(tool) if tool else math.nan,
                CU.rake_contact_length(su, st.x, st.radius, free, st.time) * 1e3,
-               *[float(z) for z in zones]]
+               *[float(z) for z in zones],
+               CU.cut_depth(su, st.x, st.radius, free, st.time) * 1e3]
         self.rows.append(row)
         if self.csv is not None:
             self.csv.append(row)
@@ -192,6 +195,7 @@ class CuttingRecorder:
             "contact_length": mean("contact_length"),
             "edge_cutting_force": mean("Fc_edge"),
             "edge_thrust_force": mean("Ft_edge"),
+            "cut_depth": mean("cut_depth"),
             "chip_ratio_kinematic_final": final["chip_ratio_kinematic"],
             "force_per": "mm of depth (2D plane strain)" if su.dim == 2 else
                          f"mm of workpiece width ({su.width * 1e3:g} mm)",

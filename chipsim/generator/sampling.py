@@ -45,7 +45,7 @@ from chipsim.errors import did_you_mean
 from chipsim.geometry.shapes import Shape
 
 __all__ = ["LATTICES", "sample", "lattice_volume", "particle_volumes", "lattice_origin",
-           "estimate_count"]
+           "face_anchored_origin", "estimate_count"]
 
 LATTICES = ("cubic", "hcp", "cylindrical")
 
@@ -201,6 +201,32 @@ def _centred_origin(lo: float, hi: float, period: float, offsets, centres) -> fl
         if score < best_score - 1e-9 * period:
             best_score, best_origin = score, origin
     return best_origin
+
+
+def face_anchored_origin(shape: Shape, spacing: float, lattice: str = "cubic", dim: int = 3,
+                         faces=None) -> np.ndarray:
+    """A lattice origin that puts chosen faces of the shape's bounding box half a row spacing
+    outside the nearest row of particles, so that a whole number of rows fills a layer of the
+    body measured from that face (a cut of depth ``h`` below the top face takes exactly
+    ``h / dy`` rows when that is whole, its cutting edge passing midway between two rows).
+
+    ``faces``: ``{axis: side}`` with side +1 for the upper face (``hi``) and -1 for the lower
+    (``lo``); the other axes are centred as ``sample`` centres them. An axis whose lattice
+    values have more than one offset per period (the 3D hcp lattice's y, the cylindrical
+    lattice) stays centred.
+    """
+    s = _check(spacing, lattice, dim)
+    lo, hi = _finite_bounds(shape, dim)
+    o = _origin(lo, hi, lattice, dim, s, None)
+    if lattice == "cylindrical":
+        return o
+    for axis, side in (faces or {}).items():
+        period, offsets, _ = _axis_patterns(lattice, dim, s)[axis]
+        if len(offsets) != 1:
+            continue
+        face = hi[axis] if side > 0 else lo[axis]
+        o[axis] = face - math.copysign(0.5 * period, side)
+    return o
 
 
 def lattice_origin(shape: Shape, spacing: float, lattice: str = "cubic", dim: int = 3,

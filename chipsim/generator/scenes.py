@@ -22,6 +22,7 @@ from chipsim.errors import ProjectError
 from chipsim.generator.boundary import estimate_normals
 from chipsim.generator.sampling import (
     estimate_count,
+    face_anchored_origin,
     lattice_origin,
     lattice_volume,
     particle_volumes,
@@ -304,6 +305,20 @@ def check_memory(spec, force: bool = False) -> dict:
 # sampling
 # ----------------------------------------------------------------------------------------------
 
+def cut_lattice_origin(spec, shape, spacing: float) -> np.ndarray:
+    """The workpiece lattice of a cut (without ``latticeOrigin``): its top row half a row
+    spacing below the top face and its first column half a spacing inside the end the tool
+    enters (``face_anchored_origin``), so the uncut chip thickness h is whole rows when h / dy
+    is whole and the cutting edge passes midway between two rows. Centred on the box, the
+    rows of the shipped AISI 1045 case sat 5 um above and 10 um below the edge and the hcp
+    rows 2.6 um below it; a row that the edge meets off its middle or misses splits unevenly,
+    and the machined surface settled 0.5-2 spacings below the edge, more material in the
+    chip, the forces 10-15 % apart between the two lattices (benchmarks/cutting.py lattice)."""
+    side = 1 if spec.values["feedRate"][0] <= 0.0 else -1
+    return face_anchored_origin(shape, spacing, spec["samplingLattice"], spec.dim,
+                                faces={0: side, 1: 1})
+
+
 def build_scene(spec, force: bool = False) -> Scene:
     """Sample every body of the scene into one State (particles grouped body by body)."""
     check_memory(spec, force=force)
@@ -314,11 +329,14 @@ def build_scene(spec, force: bool = False) -> Scene:
     chunks = []
     for p in plan_scene(spec):
         s = spec.sample_distance(p.material)
-        x = sample(p.shape, s, lattice=lattice, dim=d, origin=origin)
+        o = origin
+        if o is None and p.role == "workpiece" and spec.family == "CUTTING":
+            o = cut_lattice_origin(spec, p.shape, s)
+        x = sample(p.shape, s, lattice=lattice, dim=d, origin=o)
         if x.shape[0] == 0:
             raise ProjectError(f"body '{p.name}' has no particles at sample distance {s:g} m",
                                p.size_key, source=spec.source)
-        vol = particle_volumes(x, s, lattice, d, lattice_origin(p.shape, s, lattice, d, origin))
+        vol = particle_volumes(x, s, lattice, d, lattice_origin(p.shape, s, lattice, d, o))
         chunks.append((p, x, s, vol))
     n = sum(x.shape[0] for _, x, _, _ in chunks)
     state = State.allocate(n, d, names)

@@ -146,3 +146,55 @@ def test_shear_plane_stress_and_flow_stress_of_a_synthetic_shear_zone():
     assert k == pytest.approx(400e6, rel=1e-12)
     assert math.isnan(shear_plane_flow_stress(setup, x, vm, np.zeros(len(x), bool), 0.0, phi,
                                               5e-6))
+
+
+@pytest.mark.parametrize("feed", [-3.0, 3.0])
+def test_cut_depth_is_the_uncut_surface_less_the_machined_surface_behind_the_edge(feed):
+    """A machined surface whose top particles (radius r) sit at y_s behind the edge: h_cut =
+    y_top - (y_s + r); the chip ahead of the edge and a particle over the edge's height do
+    not count; NaN before the edge is h into the workpiece."""
+    edge0 = [0.00004, 0.0, 0.0] if feed < 0 else [-0.00164, 0.0, 0.0]
+    su = CuttingSetup.from_spec(_spec(feedRate=[feed, 0.0, 0.0], cuttingEdgeCenter=edge0))
+    t = 2e-4
+    edge = su.edge(t)
+    s, r = 15e-6, 7.5e-6
+    y_s = edge[1] - 2.6 * r                     # the machined surface's top row of centres
+    behind = np.arange(0.0, 6 * su.h, s)
+    xs = edge[0] - su.sign * behind
+    rows = [np.c_[xs, np.full_like(xs, y_s - k * s)] for k in range(4)]
+    ahead = edge[0] + su.sign * np.arange(s, 4 * su.h, s)      # the chip: ahead, high up
+    chip = np.c_[ahead, np.full_like(ahead, su.y_top + 0.5 * su.h)]
+    over = np.array([[edge[0] - su.sign * 2 * su.h, edge[1] + 1.2 * su.h]])  # above the band
+    x = np.concatenate(rows + [chip, over])
+    radius = np.full(len(x), r)
+    mask = np.ones(len(x), bool)
+    depth = CU.cut_depth(su, x, radius, mask, t)
+    assert depth == pytest.approx(su.y_top - (y_s + r), rel=1e-12)
+    assert depth == pytest.approx(su.h + 1.6 * r, rel=1e-12)
+    # a particle standing higher inside the band lifts the surface
+    x2 = np.concatenate([x, [[edge[0] - su.sign * 2 * su.h, y_s + r]]])
+    assert CU.cut_depth(su, x2, np.full(len(x2), r), np.ones(len(x2), bool), t) == \
+        pytest.approx(depth - r, rel=1e-12)
+    t_early = (0.5 * su.h + abs(su.edge0[0] - su.front)) / abs(feed)
+    assert math.isnan(CU.cut_depth(su, x, radius, mask, t_early))
+
+
+@pytest.mark.parametrize("lattice, spacing", [("cubic", 15e-6), ("hcp", 0.15e-3 / 12 / (math.sqrt(3.0) / 2.0))])
+def test_the_cut_passes_midway_between_two_rows_of_the_workpiece(lattice, spacing):
+    """CUTTING scenes anchor the workpiece lattice at its top face (generator.scenes
+    cut_lattice_origin): with h a whole number of row spacings dy the top row lies dy/2 below
+    the top and the edge dy/2 above one row and below the next, so h is exactly h / dy rows."""
+    from chipsim.generator.scenes import build_scene
+    spec = _spec(samplingLattice=lattice,
+                 sampleDistanceTable=[{"material": "Steel", "value": spacing},
+                                      {"material": "Tool", "value": 15e-6}])
+    st = build_scene(spec).state
+    y = np.unique(np.round(st.x[st.body == 0, 1], 12))
+    dy = spacing if lattice == "cubic" else spacing * math.sqrt(3.0) / 2.0
+    su = CuttingSetup.from_spec(spec)
+    edge = su.edge0[1]
+    assert su.y_top - y.max() == pytest.approx(0.5 * dy, rel=1e-6)
+    above, below = y[y > edge], y[y < edge]
+    assert above.min() - edge == pytest.approx(0.5 * dy, rel=1e-6)
+    assert edge - below.max() == pytest.approx(0.5 * dy, rel=1e-6)
+    assert above.size == round(su.h / dy)

@@ -22,7 +22,12 @@ from chipsim.generator.geometry import (
     Union,
     Wedge,
 )
-from chipsim.generator.sampling import estimate_count, lattice_volume, sample
+from chipsim.generator.sampling import (
+    estimate_count,
+    face_anchored_origin,
+    lattice_volume,
+    sample,
+)
 
 
 def test_seed_cube_is_10x10x10():
@@ -54,6 +59,32 @@ def test_origin_anchors_the_lattice():
     x = sample(Box([0.0, 0.0, 0.0], [1.0, 1.0, 1.0]), 0.1, "cubic", origin=[0.03, 0.0, 0.0])
     np.testing.assert_allclose(np.mod(x[:, 0] - 0.03 + 0.05, 0.1), 0.05, atol=1e-9)
     np.testing.assert_allclose(np.mod(x[:, 1] + 0.05, 0.1), 0.05, atol=1e-9)
+
+
+@pytest.mark.parametrize("lattice", ["cubic", "hcp"])
+def test_face_anchored_lattice_fills_a_layer_below_the_top_with_whole_rows(lattice):
+    """The top row lies half a row spacing below the top face (so a layer of n row spacings
+    under it holds exactly n rows, and its lower face runs midway between two rows) and the
+    first column within half a column period of the +x face; the other faces keep the
+    centred placement's margins."""
+    s = 1.0
+    dy = s if lattice == "cubic" else s * math.sqrt(3.0) / 2.0
+    box = Box([0.0, 0.0], [20.3, 10.37])
+    lo, hi = box.bounds(2)
+    o = face_anchored_origin(box, s, lattice, 2, faces={0: 1, 1: 1})
+    x = sample(box, s, lattice, dim=2, origin=o)
+    ys = np.unique(np.round(x[:, 1], 9))
+    assert hi[1] - ys.max() == pytest.approx(0.5 * dy, abs=1e-9)
+    depth = 4 * dy                                # a cut of four rows
+    assert np.sum(ys > hi[1] - depth) == 4
+    below = ys[ys < hi[1] - depth]
+    assert (hi[1] - depth) - below.max() == pytest.approx(0.5 * dy, abs=1e-9)
+    period = s if lattice == "cubic" else 0.5 * s
+    assert hi[0] - x[:, 0].max() == pytest.approx(0.5 * period, abs=1e-9)
+    # the faces not named: as sample() centres them
+    o0 = face_anchored_origin(box, s, lattice, 2)
+    np.testing.assert_allclose(sample(box, s, lattice, dim=2, origin=o0),
+                               sample(box, s, lattice, dim=2), atol=1e-12)
 
 
 def test_lattice_volume():
