@@ -179,7 +179,8 @@ def test_cut_depth_is_the_uncut_surface_less_the_machined_surface_behind_the_edg
     assert math.isnan(CU.cut_depth(su, x, radius, mask, t_early))
 
 
-@pytest.mark.parametrize("lattice, spacing", [("cubic", 15e-6), ("hcp", 0.15e-3 / 12 / (math.sqrt(3.0) / 2.0))])
+@pytest.mark.parametrize("lattice, spacing",
+                         [("cubic", 15e-6), ("hcp", 0.15e-3 / 12 / (math.sqrt(3.0) / 2.0))])
 def test_the_cut_passes_midway_between_two_rows_of_the_workpiece(lattice, spacing):
     """CUTTING scenes anchor the workpiece lattice at its top face (generator.scenes
     cut_lattice_origin): with h a whole number of row spacings dy the top row lies dy/2 below
