@@ -477,6 +477,7 @@ def _parse(data: dict, source: str | None) -> ProjectSpec:
             edge = list(values["cuttingEdgeCenter"])
             edge[1] = top - h
             values["cuttingEdgeCenter"] = edge
+        _warn_rows_in_cut(values, resolved, top, warnings)
         clearance = 90.0 - values["wedgeAngle"] - values["cuttingAngle"]
         if clearance < 0:
             raise ProjectError(f"the clearance angle 90 - wedgeAngle - cuttingAngle is "
@@ -488,6 +489,31 @@ def _parse(data: dict, source: str | None) -> ProjectSpec:
                          for n, m in resolved.items()]
     return ProjectSpec(values=values, materials=resolved, pairs=pairs, bodies=bodies,
                        source=source, from_file=set(data), warnings=warnings)
+
+
+def _warn_rows_in_cut(values: dict, resolved: dict, top: float, warnings: list) -> None:
+    """A cut whose uncut chip thickness is not a whole number of the workpiece lattice's row
+    spacings: the scene anchors the top row half a row below the top face
+    (generator.scenes.cut_lattice_origin), so the edge then meets a row off its middle and
+    the chip takes that row unevenly (the machined surface wandered 0.5-2 spacings below
+    the edge in such cuts, the forces with it)."""
+    m = resolved.get(values["workpieceMaterial"])
+    lattice = values["samplingLattice"]
+    if m is None or values["latticeOrigin"] is not None or lattice == "cylindrical" or \
+            (lattice == "hcp" and values["dimension"] == 3):
+        return
+    factor = 1.0 if lattice == "cubic" else math.sqrt(3.0) / 2.0
+    dy = m.sampleDistance * factor
+    h = top - values["cuttingEdgeCenter"][1]
+    rows = h / dy
+    if h > 0.0 and abs(rows - round(rows)) > 0.1:
+        whole = max(1, round(rows))
+        warnings.append(
+            f"uncutChipThickness: h = {h:g} m is {rows:.2f} row spacings of the {lattice} "
+            f"lattice (rows {dy:g} m apart); the cutting edge meets a row of particles off its "
+            f"middle and the chip takes it unevenly; a sample distance of "
+            f"{h / whole / factor:.6g} m for '{values['workpieceMaterial']}' gives {whole} "
+            "whole rows")
 
 
 def _fluid_scene(family: str, values: dict, resolved: dict, bodies: list) -> bool:

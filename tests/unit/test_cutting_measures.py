@@ -199,3 +199,11 @@ def test_the_cut_passes_midway_between_two_rows_of_the_workpiece(lattice, spacin
     assert above.min() - edge == pytest.approx(0.5 * dy, rel=1e-6)
     assert edge - below.max() == pytest.approx(0.5 * dy, rel=1e-6)
     assert above.size == round(su.h / dy)
+
+
+def test_a_cut_that_is_not_whole_rows_deep_is_reported():
+    """h = 0.15 mm is 10 rows of the cubic lattice at 15 um but 11.55 of the triangular one:
+    the project says so and names the sample distance that gives whole rows."""
+    assert not [w for w in _spec().warnings if "row spacings" in w]
+    hcp = [w for w in _spec(samplingLattice="hcp").warnings if "row spacings" in w]
+    assert len(hcp) == 1 and "11.55" in hcp[0] and "1.44338e-05" in hcp[0]
