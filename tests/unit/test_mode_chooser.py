@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from chipsim import Simulation
-from chipsim.solvers.sph import parallel as PAR
+from chipsim.solvers import parallel as PAR
 
 
 def drive(ch, cost, calls):

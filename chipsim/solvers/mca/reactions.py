@@ -45,7 +45,7 @@ import numpy as np
 from numba import njit, prange
 
 from chipsim.solvers.mca.forces import pair_sums
-from chipsim.solvers.sph.parallel import twin
+from chipsim.solvers.parallel import twin
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
