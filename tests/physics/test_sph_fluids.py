@@ -80,9 +80,9 @@ def test_pcisph_keeps_density_error_bound_at_large_steps():
     worst, dts = [], []
 
     def cb(sm):
-        w = sm.solver._pci
-        if w["iterations"] < sm.spec["pcisphMaxIterations"]:
-            worst.append(w["err"][fluid].max())
+        w = sm.solver.pcisph_solver
+        if w.iterations < sm.spec["pcisphMaxIterations"]:
+            worst.append(w.err[fluid].max())
         dts.append(sm.dt)
 
     sim.run(until=2.0 * np.sqrt(a / (2 * G)), callback=cb)

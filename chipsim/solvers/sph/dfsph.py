@@ -96,7 +96,7 @@ from numba import njit, prange
 from chipsim.solvers.sph import fluid as FL
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph.fluid import FLUID
-from chipsim.solvers.sph.parallel import twin
+from chipsim.solvers.parallel import twin
 
 #: the divergence-free solver skips particles with fewer neighbours than this fraction of a
 #: particle inside the fluid's lattice (a free surface: a truncated kernel, SPlisHSPlasH's
@@ -317,16 +317,22 @@ def full_neighbourhood(H: float, s: float, dim: int) -> int:
 class DFSPH:
     """The DFSPH pressure of one SPH solver: work arrays, the two solvers, their statistics.
 
+    ``setup``: the fluid's arrays (``fluid_setup.FluidSetup``); ``verlet``: the solver's
+    neighbour list (kept current by the solver); ``s_fluid``: the fluid's sample distance [m];
+    ``summation``: ``densityMethod`` "summation" (else continuity). ``notes``: what it chose,
+    for the run log.
+
     ``iterations`` / ``div_iterations``: the last step's iteration counts; ``density_error``
     / ``divergence_error``: their final mean errors (fractions of rho0, per step for the
     divergence); ``total_iterations``: (density, divergence) summed over the run.
     """
 
-    def __init__(self, solver, state, s_fluid: float, resume: bool = False):
-        sv = solver
-        self.sv = sv
+    def __init__(self, setup, verlet, state, spec, s_fluid: float, summation: bool,
+                 resume: bool = False):
+        self.setup = setup
+        self.verlet = verlet
+        self.notes: list[str] = []
         n = state.n
-        spec = sv.spec
         self.eta = float(spec["dfsphDensityError"])
         self.eta_max = float(spec["dfsphMaxDensityError"])
         self.eta_v = float(spec["dfsphDivergenceError"])
@@ -334,10 +340,11 @@ class DFSPH:
         self.wf = WALL_FACTOR
         self.alpha = np.zeros(n)
         self.rho_star = np.zeros(n)
-        self.summation = not sv.continuity
+        self.summation = bool(summation)
         self.nnb = np.zeros(n, np.int64)
         self.nmin = int(math.ceil(DIV_MIN_NEIGHBOURS *
-                                  full_neighbourhood(sv.H, s_fluid, state.dim)))
+                                  full_neighbourhood(setup.H, s_fluid, state.dim)))
+        self.fluid = setup.role == FLUID
         # constant-density pressure, the next step's warm start [Pa] (in the state: a resumed
         # run continues with it)
         if not resume or "dfsph_pressure" not in state.extra:
@@ -349,7 +356,6 @@ class DFSPH:
         self.Pv = np.zeros(n)         # divergence-free pressure of the step [Pa]
         self.dp = np.zeros(n)
         self.err = np.zeros(n)
-        self.visc0 = np.zeros_like(sv.visc)
         self.iterations = 0
         self.div_iterations = 0
         self.density_error = 0.0
@@ -362,49 +368,46 @@ class DFSPH:
         hydrostatic pressure ``rho0 g (y_top - y)`` [Pa] as the first warm start, so the first
         step does not have to build it from zero (a still tank's first step otherwise took
         the 100-iteration limit and compressed the first rows by up to 18 %)."""
-        sv = self.sv
+        su = self.setup
         tmp = state.rho.copy()
-        ones = np.ones_like(sv.rho0)
+        ones = np.ones_like(su.rho0)
         # the linear equation of state with c0 = 1 m/s: rho - rho0 [kg/m^3] = p [Pa] numerically
-        bodies = FL.hydrostatic_start(state.x, state.v, state.body, sv.role, state.material,
-                                      sv.rho0, ones, sv.g, FL.LINEAR, s_fluid, sv.H, tmp)
+        bodies = FL.hydrostatic_start(state.x, state.v, state.body, su.role, state.material,
+                                      su.rho0, ones, su.g, FL.LINEAR, s_fluid, su.H, tmp)
         if bodies:
-            fl = (sv.role == FLUID) & np.isin(state.body, bodies)
-            state.extra["dfsph_pressure"][fl] = tmp[fl] - sv.rho0[state.material[fl]]
-            sv.notes.append(f"fluid bodies {bodies} at rest on a wall: DFSPH starts from their "
-                            "hydrostatic pressure")
+            fl = (su.role == FLUID) & np.isin(state.body, bodies)
+            state.extra["dfsph_pressure"][fl] = tmp[fl] - su.rho0[state.material[fl]]
+            self.notes.append(f"fluid bodies {bodies} at rest on a wall: DFSPH starts from "
+                              "their hydrostatic pressure")
 
     def _args(self, state):
-        sv = self.sv
-        v = sv.verlet
-        return (state.x, state.v, state.m, sv.Vb, state.rho, sv.rho0, state.material, sv.role,
-                sv.free, v.start, v.index, sv.kernel_codes[1], sv.H)
+        su, v = self.setup, self.verlet
+        return (state.x, state.v, state.m, su.Vb, state.rho, su.rho0, state.material, su.role,
+                su.free, v.start, v.index, su.kernel_codes[1], su.H)
 
     def _factors(self, state):
         """Summation density (``densityMethod`` "summation") and ``alpha`` at the current
         positions."""
-        sv = self.sv
-        v = sv.verlet
+        su, v = self.setup, self.verlet
         if self.summation:
-            FL.summation_density(state.x, state.m, sv.Vb, sv.rho0, state.material, sv.role,
-                                 v.start, v.index, sv.kernel_codes[0], sv.H, state.rho)
-        factors(state.x, state.m, sv.Vb, state.rho, sv.rho0, state.material, sv.role, v.start,
-                v.index, sv.kernel_codes[1], sv.H, self.wf, self.alpha, self.nnb)
+            FL.summation_density(state.x, state.m, su.Vb, su.rho0, state.material, su.role,
+                                 v.start, v.index, su.kernel_codes[0], su.H, state.rho)
+        factors(state.x, state.m, su.Vb, state.rho, su.rho0, state.material, su.role, v.start,
+                v.index, su.kernel_codes[1], su.H, self.wf, self.alpha, self.nnb)
 
     def _kick(self, state, dt):
-        sv = self.sv
-        v = sv.verlet
-        pressure_kick(state.x, state.m, sv.Vb, state.rho, sv.rho0, state.material, sv.role,
-                      sv.free, v.start, v.index, sv.kernel_codes[1], sv.H, self.wf, self.dp, dt,
+        su, v = self.setup, self.verlet
+        pressure_kick(state.x, state.m, su.Vb, state.rho, su.rho0, state.material, su.role,
+                      su.free, v.start, v.index, su.kernel_codes[1], su.H, self.wf, self.dp, dt,
                       state.v)
 
     def advect(self, state, dt: float) -> None:
         """``drift`` part: ``v* = v + dt a``, the constant-density solver on ``v*``."""
-        sv = self.sv
+        su = self.setup
         if self._fresh:
             self._factors(state)
             self._fresh = False
-        add_velocity(state.v, state.a, sv.role, sv.free, dt)
+        add_velocity(state.v, state.a, su.role, su.free, dt)
         if dt <= 0.0:
             return
         # warm start: the last step's pressure
@@ -414,7 +417,7 @@ class DFSPH:
         k = 0
         while True:
             density_increment(*args, self.alpha, dt, self.P, self.dp, self.err, self.rho_star)
-            e, top = mean_error(self.err, sv.role)
+            e, top = mean_error(self.err, su.role)
             if (k >= MIN_DENSITY_ITERATIONS and e < self.eta and top < self.eta_max) or \
                     k >= self.kmax:
                 break
@@ -425,7 +428,7 @@ class DFSPH:
         if not self.summation:
             # continuity density: rho(t + dt) = rho + dt Drho/Dt(x(t), v*), the predicted
             # density of the velocity the drift uses (so it is within the solver's tolerance)
-            fl = sv.role == FLUID
+            fl = self.fluid
             state.rho[fl] = self.rho_star[fl]
         self.iterations = k
         self.density_error = e
@@ -436,8 +439,7 @@ class DFSPH:
         """``step`` part: summation density, ``alpha``, the divergence-free solver on ``v``,
         then the non-pressure accelerations of the next step into ``state.a`` (added) and the
         pressure of the step into ``sph_pressure``."""
-        sv = self.sv
-        v = sv.verlet
+        su = self.setup
         self._factors(state)
         self._fresh = False
         self.Pv[:] = 0.0
@@ -448,7 +450,7 @@ class DFSPH:
             while True:
                 divergence_increment(*args, self.alpha, self.nnb, self.nmin, dt, self.P,
                                      self.Pv, self.dp, self.err)
-                e, _ = mean_error(self.err, sv.role)
+                e, _ = mean_error(self.err, su.role)
                 if (k >= 1 and e < self.eta_v) or k >= self.kmax:
                     break
                 self._kick(state, dt)
@@ -458,12 +460,9 @@ class DFSPH:
         self.divergence_error = e
         self.total_iterations[1] += k
         p = state.extra["sph_pressure"]
-        fl = sv.role == FLUID
+        fl = self.fluid
         p[fl] = self.P[fl] + self.Pv[fl]
         # the non-pressure accelerations (artificial viscosity, viscosity) with p = 0
         zero = self.dp
         zero[:] = 0.0
-        FL.fluid_forces(state.x, state.v, state.m, state.rho, zero, sv.Vb, state.material,
-                        sv.role, sv.free, sv.rho0, sv.c_av, sv.visc, v.start, v.index,
-                        sv.kernel_codes[1], sv.kernel_codes[2], sv.lap_mode, sv.av[0],
-                        sv.av[1], sv.H, False, self.err, state.a)
+        su.non_pressure_forces(state, self.verlet, zero, self.err, state.a)

@@ -31,7 +31,7 @@ from numba import prange
 from chipsim.solvers.sph import fluid as FL
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph.fluid import FLUID
-from chipsim.solvers.sph.parallel import twin
+from chipsim.solvers.parallel import twin
 
 
 @twin
@@ -77,42 +77,56 @@ def prototype_delta(kernel: str, H: float, s: float, dim: int, mass: float, rho0
     return 1.0 / (beta * denom)
 
 
-def pcisph_pressure(solver, state) -> None:
-    """Run the prediction-correction loop of the module docstring; adds ``a_p`` to ``state.a``."""
-    sv = solver
-    n, d = state.n, state.dim
-    if not hasattr(sv, "_pci"):
-        sv._pci = dict(xs=np.zeros((n, d)), ap=np.zeros((n, d)), rho=np.zeros(n),
-                       err=np.zeros(n), visc0=np.zeros_like(sv.visc), iterations=0)
-    w = sv._pci
-    dt = state.dt if state.dt > 0 else sv.stable_dt(state)
-    p = state.extra["sph_pressure"]
-    p[:] = 0.0
-    ap = w["ap"]
-    ap[:] = 0.0
-    # the non-pressure fluid forces (artificial viscosity, viscosity) with p = 0
-    v = sv.verlet
-    FL.fluid_forces(state.x, state.v, state.m, state.rho, p, sv.Vb, state.material, sv.role,
-                    sv.free, sv.rho0, sv.c_av, sv.visc, v.start, v.index, sv.kernel_codes[1],
-                    sv.kernel_codes[2], sv.lap_mode, sv.av[0], sv.av[1], sv.H, False, w["err"],
-                    state.a)
-    delta = sv.pci_delta0 / (dt * dt)
-    eta = float(sv.spec["pcisphDensityError"])
-    kmax = int(sv.spec["pcisphMaxIterations"])
-    fluid = sv.role == FLUID
-    for k in range(kmax):
-        _predict(state.x, state.v, state.a, ap, sv.role, sv.free, dt, w["xs"])
-        FL.summation_density(w["xs"], state.m, sv.Vb, sv.rho0, state.material, sv.role,
-                             v.start, v.index, sv.kernel_codes[0], sv.H, w["rho"])
-        _correct(w["rho"], p, state.material, sv.role, sv.rho0, delta, w["err"])
+class PCISPH:
+    """The PCISPH pressure of one SPH solver (module docstring): its work arrays and the
+    last step's statistics, ``iterations`` and ``err`` (the density errors of the last
+    iteration, fractions of rho0).
+
+    ``setup``: the fluid's arrays (``fluid_setup.FluidSetup``); ``verlet``: the solver's
+    neighbour list (``chipsim.neighbors.VerletList``, kept current by the solver); ``delta0``:
+    ``prototype_delta`` at ``dt = 1`` s; ``eta``, ``kmax``: ``pcisphDensityError``,
+    ``pcisphMaxIterations``."""
+
+    def __init__(self, setup, verlet, n: int, dim: int, delta0: float, eta: float, kmax: int):
+        self.setup = setup
+        self.verlet = verlet
+        self.delta0 = float(delta0)
+        self.eta = float(eta)
+        self.kmax = int(kmax)
+        self.xs = np.zeros((n, dim))
+        self.ap = np.zeros((n, dim))
+        self.rho = np.zeros(n)
+        self.err = np.zeros(n)
+        self.visc0 = np.zeros_like(setup.visc)
+        self.fluid = setup.role == FLUID
+        self.iterations = 0
+
+    def pressure(self, state, dt: float) -> None:
+        """Run the prediction-correction loop of the module docstring for the step ``dt``
+        [s]; adds ``a_p`` to ``state.a``, the predicted density into ``state.rho`` and the
+        pressure into ``state.extra["sph_pressure"]``."""
+        su, v = self.setup, self.verlet
+        p = state.extra["sph_pressure"]
+        p[:] = 0.0
+        ap, xs, rho, err = self.ap, self.xs, self.rho, self.err
         ap[:] = 0.0
-        FL.fluid_forces(state.x, state.v, state.m, w["rho"], p, sv.Vb, state.material, sv.role,
-                        sv.free, sv.rho0, sv.c0, w["visc0"], v.start, v.index,
-                        sv.kernel_codes[1], sv.kernel_codes[2], sv.lap_mode, 0.0, 0.0, sv.H,
-                        False, w["err"], ap)
-        worst = float(w["err"][fluid].max()) if fluid.any() else 0.0
-        if k >= 2 and worst < eta:
-            break
-    w["iterations"] = k + 1
-    state.a += ap
-    state.rho[fluid] = w["rho"][fluid]
+        # the non-pressure fluid forces (artificial viscosity, viscosity) with p = 0
+        su.non_pressure_forces(state, v, p, err, state.a)
+        delta = self.delta0 / (dt * dt)
+        fluid = self.fluid
+        for k in range(self.kmax):
+            _predict(state.x, state.v, state.a, ap, su.role, su.free, dt, xs)
+            FL.summation_density(xs, state.m, su.Vb, su.rho0, state.material, su.role,
+                                 v.start, v.index, su.kernel_codes[0], su.H, rho)
+            _correct(rho, p, state.material, su.role, su.rho0, delta, err)
+            ap[:] = 0.0
+            FL.fluid_forces(state.x, state.v, state.m, rho, p, su.Vb, state.material, su.role,
+                            su.free, su.rho0, su.c0, self.visc0, v.start, v.index,
+                            su.kernel_codes[1], su.kernel_codes[2], su.lap_mode, 0.0, 0.0, su.H,
+                            False, err, ap)
+            worst = float(err[fluid].max()) if fluid.any() else 0.0
+            if k >= 2 and worst < self.eta:
+                break
+        self.iterations = k + 1
+        state.a += ap
+        state.rho[fluid] = rho[fluid]

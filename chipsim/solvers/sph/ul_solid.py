@@ -122,13 +122,13 @@ from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph import plasticity as PL
 from chipsim.solvers.sph import symmetry as SY
 from chipsim.solvers.sph import ul_kernels as UK
-from chipsim.solvers.sph.parallel import ModeChooser
+from chipsim.solvers.parallel import ModeChooser
 from chipsim.solvers.sph.solid import SolidModel
 from chipsim.state import PairTable
 
 #: own Verlet list (when the solver has none): skin as a fraction of the support radius
 SKIN = 0.25
-#: scenes with fewer active particles run the serial kernels (parallel.py's twins; with two
+#: scenes with fewer active particles run the serial kernels (chipsim.solvers.parallel's twins; with two
 #: passes of ~40 pairs per particle the parallel versions pay off from a few hundred)
 SERIAL_BELOW = 256
 #: heat conduction is applied in lumps of this fraction of the shortest diffusion time of a
@@ -334,6 +334,9 @@ class UpdatedLagrangianSolid(SolidModel):
         self.mumax = np.zeros(n)                    # largest approach rate mu_ij [m/s]
         self.work = np.zeros((n, 2, 3, 3)) if d == 3 else np.zeros((1, 2, 3, 3))
         self._own = None
+        # the solver's neighbour list and contact groups (bind)
+        self.verlet = None
+        self.group = None
         self._seen = (None, -1)
         self._start = np.zeros(n + 1, np.int64)
         self._index = np.zeros(0, np.int32)
@@ -360,10 +363,18 @@ class UpdatedLagrangianSolid(SolidModel):
 
     # --- neighbours ---------------------------------------------------------------------------
 
+    def bind(self, verlet, group) -> None:
+        """The solver's neighbour list and contact groups, handed over once they exist (after
+        this model: the groups come from its pair table): ``verlet`` the solver's
+        ``VerletList`` (None when the solver searches no neighbours: the model keeps its
+        own), ``group`` (n,) int32 the contact group of every particle."""
+        self.verlet = verlet
+        self.group = np.ascontiguousarray(group)
+
     def pairs(self, state):
         """The CSR neighbour list of the SPH sums (active particles of the same contact group
         within the Verlet radius), refreshed when the underlying Verlet list was rebuilt."""
-        v = getattr(self.solver, "verlet", None)
+        v = self.verlet
         if v is None or v.radius < self.H:
             if self._own is None:
                 self._own = VerletList(self.H, SKIN * self.H)
@@ -382,11 +393,8 @@ class UpdatedLagrangianSolid(SolidModel):
             v.build(state.x)
         key = (id(v), v.n_builds)
         if key != self._seen:
-            group = getattr(self.solver, "group", None)
-            if group is None:
-                group = np.zeros(state.n, np.int32)
-            self._start, self._index = UK.filter_pairs(v.start, v.index, self.active,
-                                                       np.ascontiguousarray(group))
+            group = self.group if self.group is not None else np.zeros(state.n, np.int32)
+            self._start, self._index = UK.filter_pairs(v.start, v.index, self.active, group)
             if self.mirror:
                 self._add_ghosts(state, v.cutoff)
             elif self.half:
