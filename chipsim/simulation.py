@@ -245,27 +245,26 @@ class Simulation:
         return stable if math.isfinite(stable) else step_time
 
     def step(self, n: int = 1) -> None:
-        """Advance ``n`` steps (kick-drift-kick leapfrog)."""
-        s, solver = self.state, self.solver
+        """Advance ``n`` steps (kick-drift-kick leapfrog: ``Solver.advance``), then ``sync``
+        the state for its readers."""
         if n > 0 and self._baseline_due:
             self._baseline_due = False
             self._energy_baseline()
-        for _ in range(n):
-            dt = s.dt
-            solver.kick(s, 0.5 * dt)
-            solver.drift(s, dt)
-            solver.pre_step(s)
-            solver.step(s)
-            solver.kick(s, 0.5 * dt)
-            solver.post_step(s)
-            s.time += dt
-            s.step += 1
-            if self._movers:
-                self._add_work(dt)
-            if s.step % FINITE_CHECK_EVERY == 0:
-                self.check_finite()
-                self.check_energy()
-            s.dt = self._next_dt()
+        if n > 0:
+            self.solver.advance(self.state, n, self._after_step)
+        self.solver.sync(self.state)
+
+    def _after_step(self, dt: float) -> None:
+        """What follows every step of ``Solver.advance``: the work of the moving bodies, the
+        blow-up checks every ``FINITE_CHECK_EVERY`` steps, the next step into ``state.dt``."""
+        s = self.state
+        if self._movers:
+            self._add_work(dt)
+        if s.step % FINITE_CHECK_EVERY == 0:
+            self.solver.sync(s)
+            self.check_finite()
+            self.check_energy()
+        s.dt = self._next_dt()
 
     def run(self, until: float | None = None, steps: int | None = None, callback=None,
             recorders=()) -> int:

@@ -110,13 +110,18 @@ class Snapshot:
     @classmethod
     def from_state(cls, state, energy: dict | None = None, search_radius: float = 0.0,
                    solver: str = "", source: str = "", body_forces: dict | None = None,
-                   tool: str = "", surfaces: tuple = (), symmetry_planes: tuple = ()
-                   ) -> Snapshot:
-        """Copy the arrays of a :class:`~chipsim.state.State` (or anything with its fields)."""
+                   tool: str = "", surfaces: tuple = (), symmetry_planes: tuple = (),
+                   fields: tuple | None = None) -> Snapshot:
+        """Copy the arrays of a :class:`~chipsim.state.State` (or anything with its fields).
+        ``fields``: the names of the extra arrays to copy (a solver's declared ``fields``);
+        None: every per-particle array of ``state.extra``."""
         n = int(state.x.shape[0])
         extra = {}
-        for k, arr in (getattr(state, "extra", None) or {}).items():
-            arr = np.asarray(arr)
+        source_extra = getattr(state, "extra", None) or {}
+        names = source_extra.keys() if fields is None else \
+            [k for k in fields if k in source_extra]
+        for k in names:
+            arr = np.asarray(source_extra[k])
             if arr.ndim >= 1 and arr.shape[0] == n:
                 extra[k] = _frozen(arr)
         # link count from an MCA link table when the solver keeps no per-particle count
@@ -149,23 +154,21 @@ class Snapshot:
 
     @classmethod
     def from_simulation(cls, sim) -> Snapshot:
-        """Snapshot of a :class:`~chipsim.simulation.Simulation` (arrays, energies, time)."""
-        radius = getattr(sim.solver, "search_radius", None)
-        if radius is None:
-            try:
-                radius = sim.spec["smoothingLength"]
-            except KeyError:
-                radius = None
+        """Snapshot of a :class:`~chipsim.simulation.Simulation` (arrays, energies, time): the
+        solver's declared ``fields``, ``search_radius``, ``name`` and ``surfaces``
+        (``chipsim.solvers.SolverContract``)."""
         from chipsim.snapshot_geometry import rigid_surfaces, symmetry_planes
+        solver = sim.solver
+        solver.sync(sim.state)
         tool = sim.tool_body
-        return cls.from_state(sim.state, energy=sim.energy(), search_radius=radius or 0.0,
-                              solver=getattr(sim.solver, "name", ""),
-                              source=str(getattr(sim.spec, "source", "") or ""),
+        return cls.from_state(sim.state, energy=sim.energy(),
+                              search_radius=solver.search_radius, solver=solver.name,
+                              source=str(sim.spec.source or ""),
                               body_forces=sim.body_forces(),
                               tool=sim.body_names[tool] if tool is not None else "",
-                              surfaces=rigid_surfaces(getattr(sim.solver, "surfaces", None),
-                                                      sim.state),
-                              symmetry_planes=symmetry_planes(sim.spec))
+                              surfaces=rigid_surfaces(solver.surfaces, sim.state),
+                              symmetry_planes=symmetry_planes(sim.spec),
+                              fields=solver.fields)
 
     # --- properties ---------------------------------------------------------------------------
 

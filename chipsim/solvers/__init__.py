@@ -1,42 +1,48 @@
 """Solvers: the physics of a run, behind one contract (``SolverContract``).
 
-``chipsim.simulation.Simulation`` owns the ``State`` and one solver and calls only the methods
-of ``SolverContract``, in this order (kick-drift-kick leapfrog, Verlet 1967; ``base.py``):
+``chipsim.simulation.Simulation`` owns the ``State`` and one solver and uses only the members
+of ``SolverContract``, in this order:
 
     solver.bodies = scene bodies          before init: by state body index (``bodies``)
     solver.init(state, spec, resume)      once: from the scene's arrays and the project
-    solver.pre_step(state)                (construction: a first force evaluation)
+    solver.pre_step(state)                (a new run: a first force evaluation)
     solver.step(state)
-    every step:
+    solver.advance(state, n, after_step)  n steps of kick-drift-kick leapfrog (Verlet 1967;
+                                          ``base.Solver.advance``), each one
         solver.kick(state, dt / 2)        v += a dt/2 (free particles)
         solver.drift(state, dt)           x += v dt (fixed particles move as prescribed)
         solver.pre_step(state)            neighbours, links
         solver.step(state)                forces -> state.a (and what the body forces read)
         solver.kick(state, dt / 2)
         solver.post_step(state)           fracture, pair state
-        dt = solver.stable_dt(state)      (timeStepMode "auto"; a fixed step is checked)
+        time += dt, step += 1, after_step(dt)
+                                          Simulation's bookkeeping: the moving bodies' work
+                                          (``body_forces``), the blow-up checks (after
+                                          ``sync``), the next dt (``stable_dt``)
+    solver.sync(state)                    before anything reads ``state``
 
 and, between steps, ``energy(state)`` (series, the blow-up detector), ``body_forces(state)``
 (the force on every fixed or rigid body: ``series.csv``, sweeps, the GUI plotter, the
-detector's work), ``energy_input(state)`` (energy the model itself puts in), ``notes`` (what the
+detector's work), ``energy_input(state)`` (energy the model itself puts in), ``fields`` (the
+per-particle arrays of ``state.extra`` it offers viewers and files: the snapshot's colour
+attributes), ``search_radius`` (the neighbour radius the grid view draws), ``notes`` (what the
 solver skips, for the run log) and ``surfaces`` (implicit rigid surfaces, or None). Everything
 a solver keeps between steps that a resumed run needs lives in ``state.extra``, ``state.pairs``
 or ``state.rigid``, so that save -> load -> continue is bit-identical.
 
-There is no ``advance(n)`` and no ``sync()``: ``Simulation.step`` calls the stages itself, one
-step at a time, because after every step it reads the body forces (the work of the moving
-bodies, for the blow-up detector) and the next ``dt``, and every reader (recorders, snapshots,
-state files) reads ``state`` directly. The solvers keep their arrays in ``state``, on the host,
-so nothing needs syncing. A solver that keeps them elsewhere (a GPU) needs both added here and
-in ``Simulation.step``: ``advance(state, n)`` for ``n`` steps without the host, ``sync(state)``
-before anything reads ``state``.
+The CPU solvers keep their arrays in ``state``, on the host: ``base.Solver.advance`` is the
+loop above and ``sync`` does nothing, so the contract costs them nothing. A solver that keeps
+its arrays elsewhere (a GPU) overrides both: ``advance`` runs the ``n`` steps without the host
+(``after_step`` still sees the clock and ``body_forces``), ``sync`` copies ``state`` back.
 
 Adding a solver is one module and one registry line:
 
-1. ``chipsim/solvers/<name>.py`` with a class that derives from ``base.Solver`` (leapfrog,
-   gravity, fixed particles, the acoustic time step and the kinetic and gravitational energy
-   come with it) and overrides what its physics changes: ``step`` (forces into ``state.a``),
-   ``energy``, ``body_forces``, ``stable_dt``, and ``init`` for its own state;
+1. ``chipsim/solvers/<name>.py`` with a class that derives from ``base.Solver`` (leapfrog and
+   ``advance``, ``sync``, gravity, fixed particles, the acoustic time step and the kinetic and
+   gravitational energy come with it) and overrides what its physics changes: ``step``
+   (forces into ``state.a``), ``energy``, ``body_forces``, ``stable_dt``, and ``init`` for its
+   own state (calling ``super().init`` first, and ``self.declare_fields(state)`` last when it
+   writes arrays into ``state.extra`` for the viewers);
 2. one entry in ``chipsim/solvers/registry.py``: ``SOLVERS["NAME"] = NameSolver``.
 
 It then runs with ``Simulation.from_file(path, solver="NAME")`` (or for every project whose
@@ -46,7 +52,8 @@ wrote resumes with it. ``tests/unit/tiny_solver.py`` is such a module, and
 registered solver is an error (``registry.solver_for``), not a silent fallback.
 
 The numba kernels follow ``DESIGN.md``: module-level ``@njit(cache=True)`` functions over plain
-arrays, each thread writing only its own particle, no Python objects in the step loop.
+arrays, each thread writing only its own particle, no Python objects in the step loop. Kernels
+with a serial and a parallel variant (chosen by the amount of work) are ``parallel.twin``.
 """
 
 from __future__ import annotations
@@ -54,7 +61,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 if TYPE_CHECKING:                                   # annotations only: no import cycle
-    from collections.abc import Sequence
+    from collections.abc import Callable, Sequence
 
     import numpy as np
 
@@ -79,10 +86,23 @@ class SolverContract(Protocol):
     #: imported: the solvers know nothing of the generator). The rigid surfaces are built from
     #: their shapes.
     bodies: Sequence[object]
+    #: names of the per-particle arrays of ``state.extra`` the solver offers to viewers and
+    #: files (the snapshot's fields and colour attributes), set by ``init``
+    fields: tuple[str, ...]
+    #: the neighbour search radius [m] (the viewers' grid view), set by ``init``
+    search_radius: float
 
     def init(self, state: State, spec: ProjectSpec, resume: bool = False) -> None:
         """Set up from the scene's state and the validated project; ``resume``: the state
         comes from a state file (keep its pair state, do not re-derive it)."""
+
+    def advance(self, state: State, n: int,
+                after_step: Callable[[float], None] | None = None) -> None:
+        """``n`` steps (the module docstring's loop); after each the clock moves and
+        ``after_step(dt)`` runs."""
+
+    def sync(self, state: State) -> None:
+        """Make ``state`` current for its readers (a no-op where the arrays live in it)."""
 
     def kick(self, state: State, dt_half: float) -> None:
         """``v += a dt/2`` for the free particles [m/s]."""

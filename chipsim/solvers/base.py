@@ -54,6 +54,13 @@ class Solver:
     #: the scene's bodies by state body index (``SolverContract.bodies``), set by
     #: ``Simulation`` before ``init``
     bodies = ()
+    #: the per-particle arrays of ``state.extra`` the solver offers to viewers and files
+    #: (``SolverContract.fields``; set by ``init``): the base solver writes none, it offers
+    #: those the scene brought
+    fields: tuple[str, ...] = ()
+    #: the neighbour search radius [m] the viewers' grid view draws (``SolverContract``; set by
+    #: ``init``: the project's ``smoothingLength``, 0 where it has none)
+    search_radius = 0.0
 
     def body_forces(self, state) -> dict[int, np.ndarray]:
         """The force on every fixed or rigid body, the one way to read it (recorders, sweep
@@ -88,6 +95,42 @@ class Solver:
         if self.free < state.n:
             self.notes.append(f"{state.n - self.free} fixed particles are not integrated")
         self.fixed_warned = False
+        try:
+            self.search_radius = float(spec["smoothingLength"] or 0.0)
+        except KeyError:
+            self.search_radius = 0.0
+        # what the scene brought in state.extra; a solver that adds arrays declares again
+        self.declare_fields(state)
+
+    def declare_fields(self, state) -> None:
+        """``fields``: the per-particle arrays the solver keeps in ``state.extra`` at the end
+        of its ``init`` (what it writes there is what it offers viewers and files)."""
+        n = state.n
+        self.fields = tuple(k for k, a in state.extra.items()
+                            if np.ndim(a) >= 1 and np.shape(a)[0] == n)
+
+    def advance(self, state, n: int, after_step=None) -> None:
+        """``n`` leapfrog steps (module docstring) on ``state``; after each, the clock moves
+        (``state.time += dt``, ``state.step += 1``) and ``after_step(dt)`` runs (the caller's
+        bookkeeping: ``Simulation`` counts the moving bodies' work, runs the blow-up checks and
+        puts the next step into ``state.dt``; without it ``state.dt`` stays). A solver that
+        keeps its arrays off the host overrides this (and ``sync``)."""
+        for _ in range(n):
+            dt = state.dt
+            self.kick(state, 0.5 * dt)
+            self.drift(state, dt)
+            self.pre_step(state)
+            self.step(state)
+            self.kick(state, 0.5 * dt)
+            self.post_step(state)
+            state.time += dt
+            state.step += 1
+            if after_step is not None:
+                after_step(dt)
+
+    def sync(self, state) -> None:
+        """Make ``state`` current before anything reads it: nothing to do, the arrays live in
+        ``state`` on the host."""
 
     def kick(self, state, dt_half: float) -> None:
         """Half-step velocity update of the free particles (solvers with rotations extend it)."""

@@ -118,7 +118,7 @@ def test_broken_links_do_not_form_again():
     broken = int(st.pairs["mca"].fields["linked"].sum())
     # push the pulled end back through its start: the halves meet again under compression
     st.v[right, 0] = -5.0
-    sim.solver._sync(st)
+    sim.solver._refresh(st)
     gap_closed = False
     for _ in range(400):
         sim.step(5)

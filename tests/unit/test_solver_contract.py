@@ -69,15 +69,66 @@ def test_a_method_or_name_without_a_solver_is_an_error(monkeypatch):
 
 
 def test_the_contract_declares_every_member_simulation_uses():
-    """``bodies`` is part of the contract: a class with every method but no ``bodies`` is no
-    ``SolverContract``."""
+    """``bodies``, ``fields``, ``search_radius``, ``advance`` and ``sync`` are part of the
+    contract: a class without any one of them is no ``SolverContract``."""
     methods = ("init", "kick", "drift", "pre_step", "step", "post_step", "stable_dt", "energy",
-               "body_forces", "energy_input")
+               "body_forces", "energy_input", "advance", "sync")
     members = {name: (lambda self, *args, **kw: None) for name in methods}
-    bare = type("Bare", (), dict(members, name="bare", notes=[], surfaces=None))
-    assert not isinstance(bare(), SolverContract)
-    bare.bodies = ()
-    assert isinstance(bare(), SolverContract)
+    full = dict(members, name="bare", notes=[], surfaces=None, bodies=(), fields=(),
+                search_radius=0.0)
+    assert isinstance(type("Bare", (), full)(), SolverContract)
+    for left_out in ("bodies", "fields", "search_radius", "advance", "sync"):
+        bare = type("Bare", (), {k: v for k, v in full.items() if k != left_out})
+        assert not isinstance(bare(), SolverContract), left_out
+
+
+def test_advance_is_the_step_loop_and_sync_costs_nothing(tiny):
+    """``Simulation.step(n)`` is ``Solver.advance(state, n, ...)``: the same arrays as the
+    stages called one by one; ``sync`` is a no-op for the CPU solvers."""
+    a = Simulation.from_dict(BLOCK, solver="TINY")
+    b = Simulation.from_dict(BLOCK, solver="TINY")
+    a.step(25)
+    s, sv = b.state, b.solver
+    for _ in range(25):
+        dt = s.dt
+        sv.kick(s, 0.5 * dt)
+        sv.drift(s, dt)
+        sv.pre_step(s)
+        sv.step(s)
+        sv.kick(s, 0.5 * dt)
+        sv.post_step(s)
+        s.time += dt
+        s.step += 1
+        s.dt = b._next_dt()
+    for key in ("x", "v", "a"):
+        np.testing.assert_array_equal(getattr(a.state, key), getattr(s, key))
+    assert (a.state.time, a.state.step, a.state.dt) == (s.time, s.step, s.dt)
+    x = a.state.x.copy()
+    assert a.solver.sync(a.state) is None
+    np.testing.assert_array_equal(a.state.x, x)
+
+
+def test_the_solver_declares_its_fields_for_viewers(tiny):
+    """``fields`` names the per-particle arrays a solver offers (the snapshot shows those):
+    the tiny solver's own ``tiny_stretch``, MCA's rotations, SPH's pressure."""
+    from chipsim.snapshot import Snapshot
+    sim = Simulation.from_dict(BLOCK, solver="TINY")
+    assert sim.solver.fields == ("tiny_stretch",)
+    sim.step(3)
+    snap = Snapshot.from_simulation(sim)
+    assert set(snap.fields) == {"tiny_stretch"}
+    np.testing.assert_array_equal(snap.fields["tiny_stretch"],
+                                  np.linalg.norm(sim.state.x - sim.state.x0, axis=1))
+    mca = Simulation.from_dict(BLOCK)
+    assert {"omega", "theta", "torque", "inertia"} <= set(mca.solver.fields)
+    sph = Simulation.from_dict(dict(BLOCK, sceneType="SPH_BLOCK", smoothingLength=0.0013))
+    assert sph.solver.search_radius == 0.0013
+    for s in (mca, sph):
+        n = s.state.n
+        s.step(2)
+        per_particle = {k for k, a in s.state.extra.items() if np.shape(a)[:1] == (n,)}
+        assert set(s.solver.fields) == per_particle
+        assert set(Snapshot.from_simulation(s).fields) >= set(s.solver.fields) - {"link_count"}
 
 
 def test_the_solver_gets_the_scene_bodies_before_init(tiny, tmp_path):

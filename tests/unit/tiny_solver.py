@@ -7,7 +7,9 @@ tied to its initial position by a linear spring, a harmonic oscillator of angula
 
 Leapfrog is stable for ``omega dt < 2``; the step is ``courantNumber * 2 / omega``. Nothing
 acts on a fixed body: its force is zero, reported for every fixed body of the scene
-(``bodies``, which ``Simulation`` sets before ``init``). Registered with one line
+(``bodies``, which ``Simulation`` sets before ``init``). It declares one field for the viewers
+and files, ``tiny_stretch`` = ``|x_i - x0_i|`` [m] (``fields``; kept in ``state.extra``, so a
+state file carries it). Registered with one line
 (``SOLVERS["TINY"] = TinySolver``; the test does it with ``monkeypatch.setitem``).
 """
 
@@ -42,12 +44,18 @@ class TinySolver(Solver):
     def init(self, state, spec, resume: bool = False) -> None:
         super().init(state, spec, resume)
         self.omega = OMEGA
+        if not (resume and "tiny_stretch" in state.extra):
+            state.extra["tiny_stretch"] = np.zeros(state.n)
+        self.declare_fields(state)                  # fields == ("tiny_stretch",)
         self.notes.append(f"tiny: anchored springs, omega = {self.omega:.4g} rad/s, bodies "
                           + ", ".join(b.name for b in self.bodies))
 
     def step(self, state) -> None:
         _springs(state.x, state.x0, state.fixed, state.material, self.g, self.omega ** 2,
                  state.a)
+
+    def post_step(self, state) -> None:
+        state.extra["tiny_stretch"][:] = np.linalg.norm(state.x - state.x0, axis=1)
 
     def stable_dt(self, state) -> float:
         return self.spec["courantNumber"] * 2.0 / self.omega

@@ -54,7 +54,7 @@ from chipsim.solvers.mca.collisions import collide
 from chipsim.solvers.mca.forces import (ALPHA, EPSC, ETA, KN, KS, MU, NPAR, R0, RMAX, RMIN,
                                         SIGMA, YIELD, accumulate, complete, dry_friction,
                                         frequency_bound, pair_energy, pair_forces)
-from chipsim.solvers.sph.parallel import twin
+from chipsim.solvers.parallel import twin
 
 #: Verlet skin of the pair list, as a fraction of the smallest sample distance
 SKIN_FACTOR = 0.2
@@ -104,7 +104,7 @@ def _drift(x, v, theta, omega, movers, free, xref, dt):
 #: starting a parallel region each call, and much faster on a loaded (shared) machine
 PARALLEL_MIN_PAIRS = 20_000
 
-#: the twin kernels (``sph.parallel.twin``: one source, compiled serial and parallel)
+#: the twin kernels (``chipsim.solvers.parallel.twin``: one source, compiled serial and parallel)
 _TWINS = {"kick": _kick, "drift": _drift, "pairs": pair_forces, "sum": accumulate,
           "friction": dry_friction, "react": reactions.reactions}
 _SERIAL = {k: t.serial for k, t in _TWINS.items()}
@@ -162,7 +162,7 @@ class MCASolver(Solver):
         self._table = None
         self._fixed_ref = None
         self._init_body_forces(state, resume)
-        self._sync(state)
+        self._refresh(state)
         have = links.TABLE in state.pairs and links.XREF in ex and \
             ex[links.XREF].shape == state.x.shape
         if not (resume and have):
@@ -177,6 +177,7 @@ class MCASolver(Solver):
         self.n_rebuilds = 0
         self.n_collisions = 0
         self.notes.append(self._describe(state))
+        self.declare_fields(state)
 
     def _parameters(self, spec, names) -> np.ndarray:
         """The parameter block ``P[k, a, b]`` of :mod:`.forces` for the ordered material pairs."""
@@ -276,7 +277,7 @@ class MCASolver(Solver):
 
     # --- pair list ----------------------------------------------------------------------------
 
-    def _sync(self, state) -> None:
+    def _refresh(self, state) -> None:
         """Refresh the index arrays when the state's arrays were replaced (load, permute)."""
         table = state.pairs.get(links.TABLE)
         if table is not None and table is self._table and state.fixed is self._fixed_ref:
@@ -333,19 +334,19 @@ class MCASolver(Solver):
     # --- the step -----------------------------------------------------------------------------
 
     def kick(self, state, dt_half: float) -> None:
-        self._sync(state)
+        self._refresh(state)
         ex = state.extra
         self._k["kick"](state.v, state.a, ex["omega"], ex["torque"], self.inv_inertia,
                         self.free_idx, dt_half)
 
     def drift(self, state, dt: float) -> None:
-        self._sync(state)
+        self._refresh(state)
         ex = state.extra
         self._disp2 = self._k["drift"](state.x, state.v, ex["theta"], ex["omega"], self.movers,
                                        self.free_idx, ex[links.XREF], dt)
 
     def pre_step(self, state) -> None:
-        self._sync(state)
+        self._refresh(state)
         half = 0.5 * self.skin
         if self._disp2 > half * half:
             self._rebuild(state)
@@ -353,7 +354,7 @@ class MCASolver(Solver):
             self._disp2 = 0.0
 
     def step(self, state) -> None:
-        self._sync(state)
+        self._refresh(state)
         if self.collisions:
             self._collide(state)
         changes = self._pairs(state, state.dt)
@@ -417,7 +418,7 @@ class MCASolver(Solver):
     def frequency_bound(self, state) -> tuple[float, float]:
         """``(omega_max, c_max)`` [1/s]: bounds on the highest angular frequency and damping
         rate of the linked pairs (see :func:`.forces.frequency_bound`)."""
-        self._sync(state)
+        self._refresh(state)
         t = self._table
         linked = t.fields["linked"]
         if self.strain:        # unlinked pairs in contact have the normal spring too
@@ -440,7 +441,7 @@ class MCASolver(Solver):
     def energy(self, state) -> dict:
         """Energies [J]: translational and rotational kinetic energy of the free automata,
         gravitational, elastic (the pair potentials of the links), total."""
-        self._sync(state)
+        self._refresh(state)
         out = super().energy(state)
         free = ~state.fixed
         ex = state.extra

@@ -57,13 +57,14 @@ from chipsim.solvers.sph import boundary as B
 from chipsim.solvers.sph import contact as C
 from chipsim.solvers.sph import density_diffusion as DD
 from chipsim.solvers.sph.dfsph import DFSPH
+from chipsim.solvers.sph.fluid_setup import FluidSetup
 from chipsim.solvers.sph import fluid as FL
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph import shifting as SH
 from chipsim.solvers.sph.fluid import FLUID, SOLID, WALL
 from chipsim.solvers.sph.solid import make_solid_model
-from chipsim.solvers.sph.parallel import SERIAL_BELOW, set_work, twin
-from chipsim.solvers.sph.pcisph import pcisph_pressure, prototype_delta
+from chipsim.solvers.parallel import SERIAL_BELOW, set_work, twin
+from chipsim.solvers.sph.pcisph import PCISPH, prototype_delta
 from chipsim.solvers.timestep import p_wave_speed
 from chipsim.solvers.tool_heat import ToolHeat
 
@@ -234,6 +235,9 @@ class SPHSolver(Solver):
             self.verlet = VerletList(reach, SKIN * reach)
         else:
             self.notes.append("no fluid and no contact between bodies: no neighbour search")
+        if self.solid_model is not None and self.solid_model.name == "updated-lagrangian":
+            # the one solid model that sums over neighbours: it reuses the solver's list
+            self.solid_model.bind(self.verlet, self.group)
 
         # fluids
         self.eos = FL.TAIT if spec["equationOfState"] == "tait" else FL.LINEAR
@@ -291,6 +295,7 @@ class SPHSolver(Solver):
                           f"{int((role == SOLID).sum())} solid, {int((role == FLUID).sum())} "
                           f"fluid, {int((role == WALL).sum())} wall particles"
                           + (", contact between bodies" if self.contact else ""))
+        self.declare_fields(state)
 
     # --- forces on the fixed bodies -------------------------------------------------------------
 
@@ -353,6 +358,7 @@ class SPHSolver(Solver):
 
     def _init_fluid(self, state, resume: bool) -> None:
         n = state.n
+        self.gamma = None           # the wall calibration (a new run's; none when resumed)
         kw = self.kernel_codes[0]
         if resume and "sph_boundary_volume" in state.extra:
             self.Vb = state.extra["sph_boundary_volume"]
@@ -398,17 +404,27 @@ class SPHSolver(Solver):
                 if set_:
                     self.notes.append(f"fluid bodies {set_} at rest on a wall: start in "
                                       "hydrostatic equilibrium")
+        # the pressure stages own their arrays and get the fluid's setup explicitly
+        setup = FluidSetup(Vb=self.Vb, role=self.role, free=self.free, rho0=self.rho0,
+                           c0=self.c0, c_av=self.c_av, visc=self.visc, g=self.g,
+                           kernel_codes=self.kernel_codes, lap_mode=self.lap_mode, av=self.av,
+                           H=self.H)
         if self.dfsph:
             s_f = min(self.spec.materials[state.material_names[k]].sampleDistance
                       for k in np.unique(state.material[fluid]))
-            self.dfsph_solver = DFSPH(self, state, s_f, resume)
+            self.dfsph_solver = DFSPH(setup, self.verlet, state, self.spec, s_f,
+                                      summation=not self.continuity, resume=resume)
+            self.notes += self.dfsph_solver.notes
             self.kick_skip = np.ascontiguousarray(state.fixed | fluid)
         if self.pcisph:
             k = int(np.unique(state.material[fluid])[0])
             s_f = self.spec.materials[state.material_names[k]].sampleDistance
             mass = float(state.m[fluid & (state.material == k)].max())
-            self.pci_delta0 = prototype_delta(self.kernel_names[1], self.H, s_f, state.dim, mass,
-                                              self.rho0[k], 1.0)
+            delta0 = prototype_delta(self.kernel_names[1], self.H, s_f, state.dim, mass,
+                                     self.rho0[k], 1.0)
+            self.pcisph_solver = PCISPH(setup, self.verlet, n, state.dim, delta0,
+                                        self.spec["pcisphDensityError"],
+                                        self.spec["pcisphMaxIterations"])
         self.notes.append(
             f"fluid: {'continuity' if self.continuity else 'summation'} density, "
             f"{'Tait' if self.eos == FL.TAIT else 'linear'} equation of state, "
@@ -419,7 +435,7 @@ class SPHSolver(Solver):
             + ("; particle shifting (Lind et al. 2012)" if self.shifting else "")
             + ("; boundary-particle collisions (seed 4.2)" if self.collisions else "")
             + (f"; wall volumes x {self.gamma:.3f} (flat-wall calibration)"
-               if getattr(self, "gamma", None) is not None else ""))
+               if self.gamma is not None else ""))
 
     def _expected_speeds(self, state, mats, resume: bool) -> np.ndarray:
         """Largest expected speed U [m/s] of every fluid material (``fluid.expected_speed``)
@@ -551,7 +567,8 @@ class SPHSolver(Solver):
                                                                               float(state.dt)))
         if self.has_fluid:
             if self.pcisph:
-                pcisph_pressure(self, state)
+                dt = state.dt if state.dt > 0 else self.stable_dt(state)
+                self.pcisph_solver.pressure(state, dt)
             elif self.dfsph:
                 self.dfsph_solver.project(state, float(state.dt))
             else:
@@ -632,7 +649,7 @@ class SPHSolver(Solver):
         if self.surfaces is not None:
             parts["rigid_contact"] = self.surfaces.energy(state)
             parts["rigid_work"] = -float(self.surfaces.work.sum())
-        if getattr(self, "tool_heat", None) is not None:
+        if self.tool_heat is not None:
             parts["tool_heat"] = self.tool_heat.energy()
         if self.has_fluid:
             out = np.zeros(state.n)
