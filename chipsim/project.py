@@ -508,6 +508,19 @@ def _fluid_scene(family: str, values: dict, resolved: dict, bodies: list) -> boo
     return "fluid" in kinds and kinds <= {"fluid", "rigid"}
 
 
+def _entry_material(e: dict, where: str, seen: set) -> str:
+    """The material name of a table entry ``e`` (one that has the key): a string that no
+    earlier entry of the table (``seen``, updated) named."""
+    name = e["material"]
+    if not isinstance(name, str):
+        raise ProjectError(f"expected a material name, got {_describe(name)}",
+                           f"{where}.material")
+    if name in seen:
+        raise ProjectError(f"material '{name}' appears twice", where)
+    seen.add(name)
+    return name
+
+
 def _parse_table(entries, table: str, warnings: list) -> list[tuple[str, float]]:
     if not isinstance(entries, list):
         raise ProjectError("expected a table: a list of {\"material\": ..., \"value\": ...}", table)
@@ -527,13 +540,8 @@ def _parse_table(entries, table: str, warnings: list) -> list[tuple[str, float]]
             raise ProjectError("entry missing 'material'", where)
         if "value" not in e:
             raise ProjectError("entry missing 'value'", where)
-        if not isinstance(e["material"], str):
-            raise ProjectError(f"expected a material name, got {_describe(e['material'])}",
-                               f"{where}.material")
-        if e["material"] in seen:
-            raise ProjectError(f"material '{e['material']}' appears twice", where)
-        seen.add(e["material"])
-        out.append((e["material"], _number(e["value"], f"{where}.value")))
+        name = _entry_material(e, where, seen)
+        out.append((name, _number(e["value"], f"{where}.value")))
     return out
 
 
@@ -556,12 +564,7 @@ def _parse_model_table(entries, table: str, fields: dict) -> list[dict]:
                                    "are " + ", ".join(names), f"{where}.{k}")
         if "material" not in e:
             raise ProjectError("entry missing 'material'", where)
-        if not isinstance(e["material"], str):
-            raise ProjectError(f"expected a material name, got {_describe(e['material'])}",
-                               f"{where}.material")
-        if e["material"] in seen:
-            raise ProjectError(f"material '{e['material']}' appears twice", where)
-        seen.add(e["material"])
+        _entry_material(e, where, seen)
         if len(e) == 1:
             raise ProjectError("entry sets no field; give at least one of "
                                + ", ".join(fields), where)
