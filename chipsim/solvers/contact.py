@@ -267,20 +267,18 @@ def compile_shape(shape, d: int) -> CompiledSDF:
 def concatenate(programs: list[CompiledSDF]):
     """One set of arrays for several bodies: body ``k``'s program is ops
     ``start[k]:start[k + 1]`` (primitive indices shifted)."""
-    code, arg, fval, ptype, pA, pb, pmul, ppar = [], [], [], [], [], [], [], []
+    code, arg = [], []
+    # the arrays of every program, concatenated as they are
+    same = {k: [getattr(p, k) for p in programs]
+            for k in ("fval", "ptype", "pA", "pb", "pmul", "ppar")}
     start = [0]
     nprim = 0
     for p in programs:
         code.append(p.code)
         arg.append(np.where(p.code == OP_PRIM, p.arg + nprim, p.arg))
-        fval.append(p.fval)
-        ptype.append(p.ptype)
-        pA.append(p.pA)
-        pb.append(p.pb)
-        pmul.append(p.pmul)
-        ppar.append(p.ppar)
         nprim += p.ptype.shape[0]
         start.append(start[-1] + p.code.shape[0])
+    fval, ptype, pA, pb, pmul, ppar = same.values()
     cat = np.concatenate
     return (np.array(start, np.int64), cat(code).astype(np.int64), cat(arg).astype(np.int64),
             cat(fval), cat(ptype).astype(np.int64), np.ascontiguousarray(cat(pA)),
@@ -519,18 +517,29 @@ def _candidate_flags(x, radius, eligible, offset, blo, bhi, start, code, arg, fv
             if not eligible[i]:
                 continue
             for b in range(nb):
-                q0 = x[i, 0] - offset[b, 0]
-                q1 = x[i, 1] - offset[b, 1]
-                q2 = x[i, 2] - offset[b, 2] if d == 3 else 0.0
-                if q0 < blo[b, 0] - margin or q0 > bhi[b, 0] + margin or \
-                        q1 < blo[b, 1] - margin or q1 > bhi[b, 1] + margin:
-                    continue
-                if d == 3 and (q2 < blo[b, 2] - margin or q2 > bhi[b, 2] + margin):
+                near, q0, q1, q2 = _in_box(x, i, offset, blo, bhi, b, margin, d)
+                if not near:
                     continue
                 v, g0, g1, g2 = sdf_grad(q0, q1, q2, d, code, arg, fval, ptype, pA, pb, pmul,
                                          ppar, start[b], start[b + 1], stack)
                 if v < radius[i] + skin:
                     flags[i, b] = 1
+
+
+@njit(cache=True, inline="always")
+def _in_box(x, i, offset, blo, bhi, b, margin, d):
+    """``(near, q0, q1, q2)``: particle ``i`` in body ``b``'s frame, ``q = x_i - offset_b``
+    [m] (q2 = 0 in 2D), and whether it lies in the body's box ``blo_b .. bhi_b`` grown by
+    ``margin`` [m]."""
+    q0 = x[i, 0] - offset[b, 0]
+    q1 = x[i, 1] - offset[b, 1]
+    q2 = x[i, 2] - offset[b, 2] if d == 3 else 0.0
+    if q0 < blo[b, 0] - margin or q0 > bhi[b, 0] + margin or \
+            q1 < blo[b, 1] - margin or q1 > bhi[b, 1] + margin:
+        return False, q0, q1, q2
+    if d == 3 and (q2 < blo[b, 2] - margin or q2 > bhi[b, 2] + margin):
+        return False, q0, q1, q2
+    return True, q0, q1, q2
 
 
 @twin
@@ -569,13 +578,8 @@ def _contact(x, v, m, radius, E, material, cp, cstart, cb, offset, vbody, blo, b
                     pf[q, k] = 0.0
                     pc[q, k] = 0.0
                 pe[q] = 0.0
-                q0 = x[i, 0] - offset[b, 0]
-                q1 = x[i, 1] - offset[b, 1]
-                q2 = x[i, 2] - offset[b, 2] if d == 3 else 0.0
-                if q0 < blo[b, 0] - ri or q0 > bhi[b, 0] + ri or \
-                        q1 < blo[b, 1] - ri or q1 > bhi[b, 1] + ri:
-                    continue
-                if d == 3 and (q2 < blo[b, 2] - ri or q2 > bhi[b, 2] + ri):
+                near, q0, q1, q2 = _in_box(x, i, offset, blo, bhi, b, ri, d)
+                if not near:
                     continue
                 phi, g0, g1, g2 = sdf_grad(q0, q1, q2, d, code, arg, fval, ptype, pA, pb,
                                            pmul, ppar, start[b], start[b + 1], stack)
