@@ -34,6 +34,7 @@ as JSON trees.
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 
@@ -516,45 +517,46 @@ class _SetOperation(Shape):
         return f"{type(self).__name__}({', '.join(repr(s) for s in self.shapes)})"
 
 
-class Union(_SetOperation):
-    """Points in any of the shapes; sdf = min of the children's sdf. Bounds: the box around all."""
+class _Fold(_SetOperation):
+    """Union and Intersection: the children folded with one rule. ``_join``: how two
+    ``_contains`` masks combine (``operator.or_`` / ``and_``); ``_pick``, ``_other``: the
+    reduction of the children's sdf and lower bounds, and of their upper bounds (``np.min`` /
+    ``np.max``)."""
 
-    _key = "union"
+    _join = staticmethod(operator.or_)
+    _pick = staticmethod(np.min)
+    _other = staticmethod(np.max)
 
     def _contains(self, p):
         out = self.shapes[0]._contains(p)
         for s in self.shapes[1:]:
-            out = out | s._contains(p)
+            out = self._join(out, s._contains(p))
         return out
 
     def _sdf(self, p):
-        return np.min([s._sdf(p) for s in self.shapes], axis=0)
+        return self._pick([s._sdf(p) for s in self.shapes], axis=0)
 
     def _bounds(self, d):
         b = [s._bounds(d) for s in self.shapes]
-        return np.min([x[0] for x in b], axis=0), np.max([x[1] for x in b], axis=0)
+        return self._pick([x[0] for x in b], axis=0), self._other([x[1] for x in b], axis=0)
+
+
+class Union(_Fold):
+    """Points in any of the shapes; sdf = min of the children's sdf. Bounds: the box around all."""
+
+    _key = "union"
 
     def __or__(self, other):
         return Union(*self.shapes, other)
 
 
-class Intersection(_SetOperation):
+class Intersection(_Fold):
     """Points in all of the shapes; sdf = max of the children's sdf. Bounds: the common box."""
 
     _key = "intersection"
-
-    def _contains(self, p):
-        out = self.shapes[0]._contains(p)
-        for s in self.shapes[1:]:
-            out = out & s._contains(p)
-        return out
-
-    def _sdf(self, p):
-        return np.max([s._sdf(p) for s in self.shapes], axis=0)
-
-    def _bounds(self, d):
-        b = [s._bounds(d) for s in self.shapes]
-        return np.max([x[0] for x in b], axis=0), np.min([x[1] for x in b], axis=0)
+    _join = staticmethod(operator.and_)
+    _pick = staticmethod(np.max)
+    _other = staticmethod(np.min)
 
     def __and__(self, other):
         return Intersection(*self.shapes, other)
