@@ -46,7 +46,6 @@ from PySide6.QtWidgets import (
     QMainWindow,
     QMessageBox,
     QProgressBar,
-    QPushButton,
     QScrollArea,
     QSlider,
     QSpinBox,
@@ -58,7 +57,7 @@ from PySide6.QtWidgets import (
 )
 
 from chipsim.gui.gl_widget import GLView
-from chipsim.gui.parameter_panel import ParameterPanel
+from chipsim.gui.parameter_panel import ParameterPanel, button
 from chipsim.gui.plotter import Plotter
 from chipsim.gui.worker import WorkerThread
 from chipsim.render import colormap as cm
@@ -294,12 +293,10 @@ class MainWindow(QMainWindow):
         range_row.addWidget(self.range_unit)
         form.addRow("Fixed range", range_row)
         range_buttons = QHBoxLayout()
-        self.range_fix = QPushButton("Fix range")
-        self.range_fix.setToolTip("colour over the typed min and max (Return in a field)")
-        self.range_fix.clicked.connect(self.apply_fixed_range)
-        self.range_auto = QPushButton("Auto")
-        self.range_auto.setToolTip("empty both fields: the automatic range again")
-        self.range_auto.clicked.connect(lambda: self.set_fixed_range("", ""))
+        self.range_fix = button("Fix range", self.apply_fixed_range,
+                                "colour over the typed min and max (Return in a field)")
+        self.range_auto = button("Auto", lambda: self.set_fixed_range("", ""),
+                                 "empty both fields: the automatic range again")
         range_buttons.addWidget(self.range_fix)
         range_buttons.addWidget(self.range_auto)
         form.addRow("", range_buttons)
@@ -403,20 +400,16 @@ class MainWindow(QMainWindow):
         frow.addWidget(self.frames_box)
         frow.addWidget(self.frames_every)
         eform.addRow(frow)
-        self.shot_button = QPushButton("Screenshot")
-        self.shot_button.clicked.connect(self.screenshot_dialog)
+        self.shot_button = button("Screenshot", self.screenshot_dialog)
         eform.addRow(self.shot_button)
         col.addWidget(exp)
 
         # simulation (user guide 3.1)
         sim = QGroupBox("Simulation")
         srow = QHBoxLayout(sim)
-        self.start_button = QPushButton("Start")
-        self.start_button.clicked.connect(self.toggle_running)
-        self.step_button = QPushButton("Step")
-        self.step_button.clicked.connect(self.step_once)
-        self.reset_button = QPushButton("Reset")
-        self.reset_button.clicked.connect(self.reset)
+        self.start_button = button("Start", self.toggle_running)
+        self.step_button = button("Step", self.step_once)
+        self.reset_button = button("Reset", self.reset)
         for b in (self.start_button, self.step_button, self.reset_button):
             srow.addWidget(b)
         col.addStretch(1)
@@ -768,10 +761,8 @@ class MainWindow(QMainWindow):
         self._cmd_save.emit(str(path))
 
     def save_state_dialog(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Save state", self._default_out("state.h5"),
-                                              "ChipSim state (*.h5)")
-        if path:
-            self.save_state(path)
+        self._file_dialog(QFileDialog.getSaveFileName, "Save state", "state.h5",
+                          "ChipSim state (*.h5)", self.save_state)
 
     def load_state(self, path) -> None:
         """Resume from a state file (HDF5) in the worker; errors go to the dialog."""
@@ -780,10 +771,15 @@ class MainWindow(QMainWindow):
         self._cmd_load_state.emit(str(path))
 
     def load_state_dialog(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Load state", self._default_out(""),
-                                              "ChipSim state (*.h5);;All files (*)")
+        self._file_dialog(QFileDialog.getOpenFileName, "Load state", "",
+                          "ChipSim state (*.h5);;All files (*)", self.load_state)
+
+    def _file_dialog(self, ask, title: str, name: str, filters: str, then) -> None:
+        """Ask for a file (``QFileDialog.getSaveFileName`` or ``getOpenFileName``) starting
+        in the output folder at ``name``; ``then(path)`` unless cancelled."""
+        path, _ = ask(self, title, self._default_out(name), filters)
         if path:
-            self.load_state(path)
+            then(path)
 
     def save_screenshot(self, path) -> Path:
         """Render the current view (with legend) and save it as PNG."""
@@ -824,10 +820,8 @@ class MainWindow(QMainWindow):
                 self.show_error("Screenshot", str(err))
 
     def plot_csv_dialog(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Plot data", self._default_out("plot.csv"),
-                                              "CSV (*.csv)")
-        if path:
-            self.plotter.to_csv(path)
+        self._file_dialog(QFileDialog.getSaveFileName, "Plot data", "plot.csv", "CSV (*.csv)",
+                          self.plotter.to_csv)
 
     def set_attribute(self, name: str) -> None:
         """Colour by attribute ``name`` (its key, e.g. "speed"; must be available). The list

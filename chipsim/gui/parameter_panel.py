@@ -51,6 +51,15 @@ ERROR_STYLE = "color: #c0392b"
 CHECK_DELAY_MS = 250
 
 
+def button(text: str, slot, tip: str = "") -> QPushButton:
+    """A push button that calls ``slot`` when clicked, with the tool tip ``tip``."""
+    b = QPushButton(text)
+    if tip:
+        b.setToolTip(tip)
+    b.clicked.connect(slot)
+    return b
+
+
 def default_text(p: Param) -> str:
     """The default as the field shows it when empty."""
     if p.default is None:
@@ -194,15 +203,12 @@ class ParameterPanel(QWidget):
         self.summary.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         col.addWidget(self.summary)
         row = QHBoxLayout()
-        self.apply_button = QPushButton("Apply")
-        self.apply_button.setToolTip("rebuild the scene with these values (as Reset does)")
-        self.apply_button.clicked.connect(self.apply)
-        self.revert_button = QPushButton("Revert")
-        self.revert_button.setToolTip("back to the values the scene was built with")
-        self.revert_button.clicked.connect(self.revert)
-        self.save_button = QPushButton("Save as...")
-        self.save_button.setToolTip("write the project with these values as JSON")
-        self.save_button.clicked.connect(self.save_as_dialog)
+        self.apply_button = button("Apply", self.apply,
+                                   "rebuild the scene with these values (as Reset does)")
+        self.revert_button = button("Revert", self.revert,
+                                    "back to the values the scene was built with")
+        self.save_button = button("Save as...", self.save_as_dialog,
+                                  "write the project with these values as JSON")
         for b in (self.apply_button, self.revert_button, self.save_button):
             row.addWidget(b)
         col.addLayout(row)
