@@ -614,19 +614,27 @@ def _check_material_models(m, set_by: dict) -> None:
                            where("plasticityModel", "plasticityTable"))
 
 
+def _objects(entries, key: str, keys, what: str):
+    """``(index, where, entry)`` of every entry of the list ``entries`` (project key ``key``),
+    each checked to be an object (``what``: "an object", "a body object") with no key outside
+    ``keys``."""
+    for idx, e in enumerate(entries):
+        where = f"{key}[{idx}]"
+        if not isinstance(e, dict):
+            raise ProjectError(f"expected {what}, got {_describe(e)}", where)
+        for k in e:
+            if k not in keys:
+                raise ProjectError(f"unknown key{did_you_mean(k, keys)}", f"{where}.{k}")
+        yield idx, where, e
+
+
 def _parse_pair_table(entries, table: str) -> list[tuple[str, str, float]]:
     if not isinstance(entries, list):
         raise ProjectError("expected a table: a list of {\"material1\": ..., \"material2\": ..., "
                            "\"value\": ...}", table)
     out, seen = [], set()
     names = ["material1", "material2", "value"]
-    for idx, e in enumerate(entries):
-        where = f"{table}[{idx}]"
-        if not isinstance(e, dict):
-            raise ProjectError(f"expected an object, got {_describe(e)}", where)
-        for k in e:
-            if k not in names:
-                raise ProjectError(f"unknown key{did_you_mean(k, names)}", f"{where}.{k}")
+    for _idx, where, e in _objects(entries, table, names, "an object"):
         for k in names:
             if k not in e:
                 raise ProjectError(f"entry missing '{k}'", where)
@@ -673,13 +681,7 @@ def _parse_bodies(entries, dim: int, check_material) -> list[Body]:
     if not isinstance(entries, list):
         raise ProjectError("expected a list of body objects", "bodies")
     bodies = []
-    for idx, e in enumerate(entries):
-        where = f"bodies[{idx}]"
-        if not isinstance(e, dict):
-            raise ProjectError(f"expected a body object, got {_describe(e)}", where)
-        for k in e:
-            if k not in BODY_KEYS:
-                raise ProjectError(f"unknown key{did_you_mean(k, BODY_KEYS)}", f"{where}.{k}")
+    for idx, where, e in _objects(entries, "bodies", BODY_KEYS, "a body object"):
         for k in ("geometry", "material"):
             if k not in e:
                 raise ProjectError(f"missing '{k}'", where)
