@@ -30,7 +30,6 @@ from PySide6.QtCore import QPoint, QRect, QSettings, Qt, QTimer, Signal, Slot
 from PySide6.QtGui import QAction, QImage, QKeySequence, QPainter
 from PySide6.QtWidgets import (
     QApplication,
-    QCheckBox,
     QComboBox,
     QDockWidget,
     QDoubleSpinBox,
@@ -57,8 +56,9 @@ from PySide6.QtWidgets import (
 )
 
 from chipsim.gui.gl_widget import GLView
-from chipsim.gui.parameter_panel import ParameterPanel, button
+from chipsim.gui.parameter_panel import ParameterPanel
 from chipsim.gui.plotter import Plotter
+from chipsim.gui.widgets import button, check_box
 from chipsim.gui.worker import WorkerThread
 from chipsim.render import colormap as cm
 
@@ -270,8 +270,7 @@ class MainWindow(QMainWindow):
         self.colormap_box.currentTextChanged.connect(
             lambda name: self.view.update_settings(colormap=name))
         form.addRow("Colour map", self.colormap_box)
-        self.global_range = QCheckBox("global min/max")
-        self.global_range.toggled.connect(self._on_range_mode)
+        self.global_range = check_box("global min/max", self._on_range_mode)
         form.addRow("", self.global_range)
         # a fixed colour range the user types, per attribute, in the attribute's unit; an
         # empty field keeps that end automatic (local or global)
@@ -305,11 +304,11 @@ class MainWindow(QMainWindow):
         self.range_message.setStyleSheet("color: #d9534f")
         self.range_message.hide()
         form.addRow("", self.range_message)
-        self.vector_field = QCheckBox("vector field")
-        self.vector_field.toggled.connect(lambda on: self.view.update_settings(vector_field=on))
+        self.vector_field = check_box(
+            "vector field", lambda on: self.view.update_settings(vector_field=on))
         form.addRow("", self.vector_field)
-        self.flat = QCheckBox("flat shading (exact colours)")
-        self.flat.toggled.connect(
+        self.flat = check_box(
+            "flat shading (exact colours)",
             lambda on: self.view.update_settings(shading="flat" if on else "lit"))
         form.addRow("", self.flat)
         self.view_box = QComboBox()
@@ -317,11 +316,9 @@ class MainWindow(QMainWindow):
         self.view_box.setToolTip("camera preset; Home refits the view with it")
         self.view_box.activated.connect(lambda _i: self.set_view(self.view_box.currentText()))
         form.addRow("View", self.view_box)
-        self.free_camera = QCheckBox("free camera")
-        self.free_camera.toggled.connect(self._on_free_camera)
+        self.free_camera = check_box("free camera", self._on_free_camera)
         form.addRow("", self.free_camera)
-        self.show_plotter = QCheckBox("show plotter")
-        self.show_plotter.toggled.connect(self.plotter.setVisible)
+        self.show_plotter = check_box("show plotter", self.plotter.setVisible)
         form.addRow("", self.show_plotter)
         self.plot_quantity = QComboBox()
         self.plot_quantity.setToolTip("the plotter's third chart: max speed, or the maximum "
@@ -329,17 +326,16 @@ class MainWindow(QMainWindow):
                                       "choice starts that chart from the next step on")
         self.plot_quantity.currentIndexChanged.connect(self._on_plot_quantity)
         form.addRow("Plotter chart", self.plot_quantity)
-        self.cull = QCheckBox("hide buried particles (faster)")
-        self.cull.setChecked(True)
-        self.cull.setToolTip("skip particles inside a solid in scenes of 20,000 particles "
-                             "or more; they are drawn again in a clipping slab")
-        self.cull.toggled.connect(lambda on: self.view.update_settings(cull_hidden=on))
+        self.cull = check_box("hide buried particles (faster)",
+                              lambda on: self.view.update_settings(cull_hidden=on), True,
+                              "skip particles inside a solid in scenes of 20,000 particles "
+                              "or more; they are drawn again in a clipping slab")
         form.addRow("", self.cull)
-        self.surfaces_box = QCheckBox("rigid surfaces and symmetry planes")
-        self.surfaces_box.setChecked(True)
-        self.surfaces_box.setToolTip("draw the tool, anvil and floor modelled as implicit "
-                                     "surfaces as shaded geometry (off: their particles)")
-        self.surfaces_box.toggled.connect(lambda on: self.view.update_settings(rigid_surfaces=on))
+        self.surfaces_box = check_box("rigid surfaces and symmetry planes",
+                                      lambda on: self.view.update_settings(rigid_surfaces=on),
+                                      True, "draw the tool, anvil and floor modelled as "
+                                      "implicit surfaces as shaded geometry (off: their "
+                                      "particles)")
         form.addRow("", self.surfaces_box)
         # hide or show bodies and materials (their particles and rigid surfaces)
         self.shown_list = QListWidget()
@@ -347,15 +343,14 @@ class MainWindow(QMainWindow):
         self.shown_list.setFixedHeight(60)
         self.shown_list.itemChanged.connect(lambda _item: self._on_shown())
         form.addRow("Show", self.shown_list)
-        self.rings = QCheckBox("smoothing-length spheres")
-        self.rings.toggled.connect(lambda on: self.view.update_settings(smoothing_spheres=on))
+        self.rings = check_box("smoothing-length spheres",
+                               lambda on: self.view.update_settings(smoothing_spheres=on))
         form.addRow("", self.rings)
-        self.grid = QCheckBox("neighbour-grid cells")
-        self.grid.toggled.connect(lambda on: self.view.update_settings(grid_cells=on))
+        self.grid = check_box("neighbour-grid cells",
+                              lambda on: self.view.update_settings(grid_cells=on))
         form.addRow("", self.grid)
         clip_row = QHBoxLayout()
-        self.clip = QCheckBox("one layer")
-        self.clip.toggled.connect(self._on_clip)
+        self.clip = check_box("one layer", self._on_clip)
         self.clip_axis = QComboBox()
         self.clip_axis.addItems(AXES)
         self.clip_axis.setCurrentIndex(2)
@@ -390,8 +385,7 @@ class MainWindow(QMainWindow):
         exp = QGroupBox("Export")
         eform = QFormLayout(exp)
         frow = QHBoxLayout()
-        self.frames_box = QCheckBox("Frames every")
-        self.frames_box.toggled.connect(self._on_frames)
+        self.frames_box = check_box("Frames every", self._on_frames)
         self.frames_every = QSpinBox()
         self.frames_every.setRange(1, 10_000_000)
         self.frames_every.setValue(100)

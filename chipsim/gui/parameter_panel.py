@@ -34,7 +34,6 @@ from PySide6.QtWidgets import (
     QHBoxLayout,
     QLabel,
     QLineEdit,
-    QPushButton,
     QScrollArea,
     QVBoxLayout,
     QWidget,
@@ -42,6 +41,7 @@ from PySide6.QtWidgets import (
 
 from chipsim.docs import SECTIONS
 from chipsim.errors import ChipSimError, ProjectError
+from chipsim.gui.widgets import button
 from chipsim.parameters import BY_KEY, DERIVED, PARAMS, RENAMED, Param
 
 #: types whose text is taken as is (no JSON quotes)
@@ -49,15 +49,6 @@ TEXT_TYPES = ("str", "material", "enum")
 ERROR_STYLE = "color: #c0392b"
 #: wait this long after the last keystroke before checking [ms]
 CHECK_DELAY_MS = 250
-
-
-def button(text: str, slot, tip: str = "") -> QPushButton:
-    """A push button that calls ``slot`` when clicked, with the tool tip ``tip``."""
-    b = QPushButton(text)
-    if tip:
-        b.setToolTip(tip)
-    b.clicked.connect(slot)
-    return b
 
 
 def default_text(p: Param) -> str:

@@ -9,7 +9,10 @@ A step of ``Simulation`` (kick-drift-kick leapfrog, Verlet 1967; velocity Verlet
     solver.kick(dt/2)    v += a dt/2
     solver.post_step     (fracture, pair state)
 
-then ``dt`` for the next step from ``solver.stable_dt``.
+then ``dt`` for the next step from ``solver.stable_dt``. ``Solver.advance(state, n,
+after_step)`` runs ``n`` such steps (``Simulation.step`` passes its bookkeeping as
+``after_step``: the moving bodies' work, the blow-up checks, the next ``dt``); ``sync`` is a
+no-op, the arrays live in ``state`` (``chipsim.solvers``' docstring).
 
 The solver knows nothing of Qt or files. Kernels are numba functions over plain arrays, each
 thread writing only its own particle; kick, drift and gravity are ``shared_kernels``.
