@@ -130,6 +130,12 @@ def _tolist(v):
     return float(v)
 
 
+def _fields_json(fields) -> dict:
+    """The JSON body of a transform from its ``(name, value)`` fields in order: numbers and
+    vectors as floats, a child shape as its JSON."""
+    return {k: v.to_json() if isinstance(v, Shape) else _tolist(v) for k, v in fields}
+
+
 def _box_sdf(q: np.ndarray, half: np.ndarray) -> np.ndarray:
     """Exact signed distance of an origin-centred box with half extents ``half`` (Quilez)."""
     e = np.abs(q) - half
@@ -718,13 +724,7 @@ class Rotate(Shape):
         return _affine_bounds(self._m(d), lo - c, hi - c, c)
 
     def to_json(self):
-        body = {"angles": _tolist(self.angles)}
-        if self.axis is not None:
-            body["axis"] = _tolist(self.axis)
-        if self.center is not None:
-            body["center"] = _tolist(self.center)
-        body["shape"] = self.shape.to_json()
-        return {"rotate": body}
+        return {"rotate": _fields_json(self._repr_fields())}
 
     def _repr_fields(self):
         f = [("angles", self.angles)]
@@ -784,11 +784,7 @@ class Scale(Shape):
         return (lo - c) * f + c, (hi - c) * f + c
 
     def to_json(self):
-        body = {"factor": _tolist(self.factor)}
-        if self.center is not None:
-            body["center"] = _tolist(self.center)
-        body["shape"] = self.shape.to_json()
-        return {"scale": body}
+        return {"scale": _fields_json(self._repr_fields())}
 
     def _repr_fields(self):
         f = [("factor", self.factor)]
