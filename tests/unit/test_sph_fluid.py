@@ -340,3 +340,25 @@ def test_particle_shifting_directions():
     st.v[:] = 0.0
     SH.shifting_displacement(st.x, st.v, *args)
     assert not dr.any()
+
+
+@pytest.mark.parametrize("solver_density", [("wcsph", "continuity"), ("pcisph", "summation"),
+                                            ("dfsph", "continuity"), ("dfsph", "summation")])
+def test_fluid_stages_resume_bit_identically(tmp_path, solver_density):
+    """The pressure stages (PCISPH, DFSPH) keep what a resumed run needs in the state: N steps
+    equal N/2 + save + load + N/2 to the last bit (a resumed DFSPH run builds the neighbour list
+    its first constant-density solve needs; it read an unbuilt list before)."""
+    solver, density = solver_density
+    kw = dict(s=0.01, h=0.1, pressureSolver=solver, densityMethod=density)
+    a = column(**kw)
+    a.run(steps=40)
+    b = column(**kw)
+    b.run(steps=20)
+    c = Simulation.load(b.save(tmp_path / "state.h5"))
+    c.run(steps=20)
+    for key in ("x", "v", "a", "rho"):
+        np.testing.assert_array_equal(getattr(c.state, key), getattr(a.state, key), key)
+    assert set(c.state.extra) == set(a.state.extra)
+    for key, arr in a.state.extra.items():
+        np.testing.assert_array_equal(c.state.extra[key], arr, key)
+    assert c.energy() == a.energy()

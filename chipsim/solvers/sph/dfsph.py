@@ -402,6 +402,11 @@ class DFSPH:
         """``drift`` part: ``v* = v + dt a``, the constant-density solver on ``v*``."""
         su = self.setup
         if self._fresh:
+            # a resumed run: no force evaluation built the neighbour list yet (the lists are
+            # sorted by (i, j): the pairs within H come in the order of an unbroken run)
+            v = self.verlet
+            if v.x_ref is None or v.x_ref.shape != state.x.shape:
+                v.build(state.x)
             self._factors(state)
             self._fresh = False
         add_velocity(state.v, state.a, su.role, su.free, dt)
