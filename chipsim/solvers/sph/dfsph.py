@@ -114,19 +114,6 @@ OMEGA = 0.5
 WALL_FACTOR = 2.0
 
 
-@njit(cache=True, inline="always")
-def _offset(x, i, j, d):
-    """``(x_i - x_j)`` by component (z = 0 in 2D) and its squared length [m, m^2]."""
-    dx0 = x[i, 0] - x[j, 0]
-    dx1 = x[i, 1] - x[j, 1]
-    r2 = dx0 * dx0 + dx1 * dx1
-    dx2 = 0.0
-    if d == 3:
-        dx2 = x[i, 2] - x[j, 2]
-        r2 += dx2 * dx2
-    return dx0, dx1, dx2, r2
-
-
 @twin
 def factors(x, m, Vb, rho, rho0, material, role, start, index, kg, H, wf, alpha, nnb):
     """The DFSPH factor ``alpha_i`` (module docstring) and the neighbour count of every fluid
@@ -150,7 +137,13 @@ def factors(x, m, Vb, rho, rho0, material, role, start, index, kg, H, wf, alpha,
         cnt = 0
         for q in range(start[i], start[i + 1]):
             j = index[q]
-            dx0, dx1, dx2, r2 = _offset(x, i, j, d)
+            dx0 = x[i, 0] - x[j, 0]
+            dx1 = x[i, 1] - x[j, 1]
+            r2 = dx0 * dx0 + dx1 * dx1
+            dx2 = 0.0
+            if d == 3:
+                dx2 = x[i, 2] - x[j, 2]
+                r2 += dx2 * dx2
             if r2 >= H2 or r2 == 0.0:
                 continue
             gw = K.dwr_sig(kg, math.sqrt(r2), H, sg)     # grad W_ij = gw (x_i - x_j)
@@ -179,9 +172,13 @@ def _rate(i, x, v, m, Vb, psi0, role, start, index, kg, H, sg):
     acc = 0.0
     for q in range(start[i], start[i + 1]):
         j = index[q]
-        dx0, dx1, dx2, r2 = _offset(x, i, j, d)
+        dx0 = x[i, 0] - x[j, 0]
+        dx1 = x[i, 1] - x[j, 1]
+        r2 = dx0 * dx0 + dx1 * dx1
         vr = (v[i, 0] - v[j, 0]) * dx0 + (v[i, 1] - v[j, 1]) * dx1
         if d == 3:
+            dx2 = x[i, 2] - x[j, 2]
+            r2 += dx2 * dx2
             vr += (v[i, 2] - v[j, 2]) * dx2
         if r2 >= H2 or r2 == 0.0:
             continue
@@ -259,7 +256,13 @@ def pressure_kick(x, m, Vb, rho, rho0, material, role, free, start, index, kg, H
         a2 = 0.0
         for q in range(start[i], start[i + 1]):
             j = index[q]
-            dx0, dx1, dx2, r2 = _offset(x, i, j, d)
+            dx0 = x[i, 0] - x[j, 0]
+            dx1 = x[i, 1] - x[j, 1]
+            r2 = dx0 * dx0 + dx1 * dx1
+            dx2 = 0.0
+            if d == 3:
+                dx2 = x[i, 2] - x[j, 2]
+                r2 += dx2 * dx2
             if r2 >= H2 or r2 == 0.0:
                 continue
             gw = K.dwr_sig(kg, math.sqrt(r2), H, sg)
