@@ -525,11 +525,8 @@ def _parse_table(entries, table: str, warnings: list) -> list[tuple[str, float]]
     if not isinstance(entries, list):
         raise ProjectError("expected a table: a list of {\"material\": ..., \"value\": ...}", table)
     out, seen = [], set()
-    for idx, e in enumerate(entries):
-        where = f"{table}[{idx}]"
-        if not isinstance(e, dict):
-            raise ProjectError(f"expected an object {{\"material\": ..., \"value\": ...}}, got "
-                               f"{_describe(e)}", where)
+    for _idx, where, e in _objects(entries, table, None,
+                                   "an object {\"material\": ..., \"value\": ...}"):
         for k in e:
             if k == "valueImp":
                 warnings.append(f"{where}.valueImp is not used (a seed leftover); ignored")
@@ -553,11 +550,8 @@ def _parse_model_table(entries, table: str, fields: dict) -> list[dict]:
                            + ", ".join(f"\"{f}\": ..." for f in list(fields)[:2]) + ", ...}", table)
     out, seen = [], set()
     names = ["material", *fields]
-    for idx, e in enumerate(entries):
-        where = f"{table}[{idx}]"
-        if not isinstance(e, dict):
-            raise ProjectError(f"expected an object {{\"material\": ..., "
-                               f"\"{names[1]}\": ..., ...}}, got {_describe(e)}", where)
+    for _idx, where, e in _objects(entries, table, None,
+                                   f"an object {{\"material\": ..., \"{names[1]}\": ..., ...}}"):
         for k in e:
             if k not in names:
                 raise ProjectError(f"unknown field{did_you_mean(k, names)}; the fields of {table} "
@@ -617,12 +611,12 @@ def _check_material_models(m, set_by: dict) -> None:
 def _objects(entries, key: str, keys, what: str):
     """``(index, where, entry)`` of every entry of the list ``entries`` (project key ``key``),
     each checked to be an object (``what``: "an object", "a body object") with no key outside
-    ``keys``."""
+    ``keys`` (None: the caller checks the keys)."""
     for idx, e in enumerate(entries):
         where = f"{key}[{idx}]"
         if not isinstance(e, dict):
             raise ProjectError(f"expected {what}, got {_describe(e)}", where)
-        for k in e:
+        for k in e if keys is not None else ():
             if k not in keys:
                 raise ProjectError(f"unknown key{did_you_mean(k, keys)}", f"{where}.{k}")
         yield idx, where, e
