@@ -517,8 +517,10 @@ def _candidate_flags(x, radius, eligible, offset, blo, bhi, start, code, arg, fv
             if not eligible[i]:
                 continue
             for b in range(nb):
-                near, q0, q1, q2 = _in_box(x, i, offset, blo, bhi, b, margin, d)
-                if not near:
+                q0 = x[i, 0] - offset[b, 0]
+                q1 = x[i, 1] - offset[b, 1]
+                q2 = x[i, 2] - offset[b, 2] if d == 3 else 0.0
+                if _outside_box(q0, q1, q2, blo, bhi, b, margin, d):
                     continue
                 v, g0, g1, g2 = sdf_grad(q0, q1, q2, d, code, arg, fval, ptype, pA, pb, pmul,
                                          ppar, start[b], start[b + 1], stack)
@@ -527,19 +529,13 @@ def _candidate_flags(x, radius, eligible, offset, blo, bhi, start, code, arg, fv
 
 
 @njit(cache=True, inline="always")
-def _in_box(x, i, offset, blo, bhi, b, margin, d):
-    """``(near, q0, q1, q2)``: particle ``i`` in body ``b``'s frame, ``q = x_i - offset_b``
-    [m] (q2 = 0 in 2D), and whether it lies in the body's box ``blo_b .. bhi_b`` grown by
-    ``margin`` [m]."""
-    q0 = x[i, 0] - offset[b, 0]
-    q1 = x[i, 1] - offset[b, 1]
-    q2 = x[i, 2] - offset[b, 2] if d == 3 else 0.0
+def _outside_box(q0, q1, q2, blo, bhi, b, margin, d):
+    """A point ``q`` [m] in body ``b``'s frame (q2 = 0 in 2D) lies outside the body's box
+    ``blo_b .. bhi_b`` grown by ``margin`` [m]."""
     if q0 < blo[b, 0] - margin or q0 > bhi[b, 0] + margin or \
             q1 < blo[b, 1] - margin or q1 > bhi[b, 1] + margin:
-        return False, q0, q1, q2
-    if d == 3 and (q2 < blo[b, 2] - margin or q2 > bhi[b, 2] + margin):
-        return False, q0, q1, q2
-    return True, q0, q1, q2
+        return True
+    return d == 3 and (q2 < blo[b, 2] - margin or q2 > bhi[b, 2] + margin)
 
 
 @twin
@@ -578,8 +574,10 @@ def _contact(x, v, m, radius, E, material, cp, cstart, cb, offset, vbody, blo, b
                     pf[q, k] = 0.0
                     pc[q, k] = 0.0
                 pe[q] = 0.0
-                near, q0, q1, q2 = _in_box(x, i, offset, blo, bhi, b, ri, d)
-                if not near:
+                q0 = x[i, 0] - offset[b, 0]
+                q1 = x[i, 1] - offset[b, 1]
+                q2 = x[i, 2] - offset[b, 2] if d == 3 else 0.0
+                if _outside_box(q0, q1, q2, blo, bhi, b, ri, d):
                     continue
                 phi, g0, g1, g2 = sdf_grad(q0, q1, q2, d, code, arg, fval, ptype, pA, pb,
                                            pmul, ppar, start[b], start[b + 1], stack)
