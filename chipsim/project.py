@@ -534,15 +534,25 @@ def _fluid_scene(family: str, values: dict, resolved: dict, bodies: list) -> boo
     return "fluid" in kinds and kinds <= {"fluid", "rigid"}
 
 
+def _entry_material(e: dict, where: str, seen: set) -> str:
+    """The material name of a table entry ``e`` (one that has the key): a string that no
+    earlier entry of the table (``seen``, updated) named."""
+    name = e["material"]
+    if not isinstance(name, str):
+        raise ProjectError(f"expected a material name, got {_describe(name)}",
+                           f"{where}.material")
+    if name in seen:
+        raise ProjectError(f"material '{name}' appears twice", where)
+    seen.add(name)
+    return name
+
+
 def _parse_table(entries, table: str, warnings: list) -> list[tuple[str, float]]:
     if not isinstance(entries, list):
         raise ProjectError("expected a table: a list of {\"material\": ..., \"value\": ...}", table)
     out, seen = [], set()
-    for idx, e in enumerate(entries):
-        where = f"{table}[{idx}]"
-        if not isinstance(e, dict):
-            raise ProjectError(f"expected an object {{\"material\": ..., \"value\": ...}}, got "
-                               f"{_describe(e)}", where)
+    for _idx, where, e in _objects(entries, table, None,
+                                   "an object {\"material\": ..., \"value\": ...}"):
         for k in e:
             if k == "valueImp":
                 warnings.append(f"{where}.valueImp is not used (a seed leftover); ignored")
@@ -553,13 +563,8 @@ def _parse_table(entries, table: str, warnings: list) -> list[tuple[str, float]]
             raise ProjectError("entry missing 'material'", where)
         if "value" not in e:
             raise ProjectError("entry missing 'value'", where)
-        if not isinstance(e["material"], str):
-            raise ProjectError(f"expected a material name, got {_describe(e['material'])}",
-                               f"{where}.material")
-        if e["material"] in seen:
-            raise ProjectError(f"material '{e['material']}' appears twice", where)
-        seen.add(e["material"])
-        out.append((e["material"], _number(e["value"], f"{where}.value")))
+        name = _entry_material(e, where, seen)
+        out.append((name, _number(e["value"], f"{where}.value")))
     return out
 
 
@@ -571,23 +576,15 @@ def _parse_model_table(entries, table: str, fields: dict) -> list[dict]:
                            + ", ".join(f"\"{f}\": ..." for f in list(fields)[:2]) + ", ...}", table)
     out, seen = [], set()
     names = ["material", *fields]
-    for idx, e in enumerate(entries):
-        where = f"{table}[{idx}]"
-        if not isinstance(e, dict):
-            raise ProjectError(f"expected an object {{\"material\": ..., "
-                               f"\"{names[1]}\": ..., ...}}, got {_describe(e)}", where)
+    for _idx, where, e in _objects(entries, table, None,
+                                   f"an object {{\"material\": ..., \"{names[1]}\": ..., ...}}"):
         for k in e:
             if k not in names:
                 raise ProjectError(f"unknown field{did_you_mean(k, names)}; the fields of {table} "
                                    "are " + ", ".join(names), f"{where}.{k}")
         if "material" not in e:
             raise ProjectError("entry missing 'material'", where)
-        if not isinstance(e["material"], str):
-            raise ProjectError(f"expected a material name, got {_describe(e['material'])}",
-                               f"{where}.material")
-        if e["material"] in seen:
-            raise ProjectError(f"material '{e['material']}' appears twice", where)
-        seen.add(e["material"])
+        _entry_material(e, where, seen)
         if len(e) == 1:
             raise ProjectError("entry sets no field; give at least one of "
                                + ", ".join(fields), where)
@@ -637,19 +634,27 @@ def _check_material_models(m, set_by: dict) -> None:
                            where("plasticityModel", "plasticityTable"))
 
 
+def _objects(entries, key: str, keys, what: str):
+    """``(index, where, entry)`` of every entry of the list ``entries`` (project key ``key``),
+    each checked to be an object (``what``: "an object", "a body object") with no key outside
+    ``keys`` (None: the caller checks the keys)."""
+    for idx, e in enumerate(entries):
+        where = f"{key}[{idx}]"
+        if not isinstance(e, dict):
+            raise ProjectError(f"expected {what}, got {_describe(e)}", where)
+        for k in e if keys is not None else ():
+            if k not in keys:
+                raise ProjectError(f"unknown key{did_you_mean(k, keys)}", f"{where}.{k}")
+        yield idx, where, e
+
+
 def _parse_pair_table(entries, table: str) -> list[tuple[str, str, float]]:
     if not isinstance(entries, list):
         raise ProjectError("expected a table: a list of {\"material1\": ..., \"material2\": ..., "
                            "\"value\": ...}", table)
     out, seen = [], set()
     names = ["material1", "material2", "value"]
-    for idx, e in enumerate(entries):
-        where = f"{table}[{idx}]"
-        if not isinstance(e, dict):
-            raise ProjectError(f"expected an object, got {_describe(e)}", where)
-        for k in e:
-            if k not in names:
-                raise ProjectError(f"unknown key{did_you_mean(k, names)}", f"{where}.{k}")
+    for _idx, where, e in _objects(entries, table, names, "an object"):
         for k in names:
             if k not in e:
                 raise ProjectError(f"entry missing '{k}'", where)
@@ -696,13 +701,7 @@ def _parse_bodies(entries, dim: int, check_material) -> list[Body]:
     if not isinstance(entries, list):
         raise ProjectError("expected a list of body objects", "bodies")
     bodies = []
-    for idx, e in enumerate(entries):
-        where = f"bodies[{idx}]"
-        if not isinstance(e, dict):
-            raise ProjectError(f"expected a body object, got {_describe(e)}", where)
-        for k in e:
-            if k not in BODY_KEYS:
-                raise ProjectError(f"unknown key{did_you_mean(k, BODY_KEYS)}", f"{where}.{k}")
+    for idx, where, e in _objects(entries, "bodies", BODY_KEYS, "a body object"):
         for k in ("geometry", "material"):
             if k not in e:
                 raise ProjectError(f"missing '{k}'", where)

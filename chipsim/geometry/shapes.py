@@ -34,6 +34,7 @@ as JSON trees.
 from __future__ import annotations
 
 import math
+import operator
 
 import numpy as np
 
@@ -127,6 +128,12 @@ def _tolist(v):
     if isinstance(v, np.ndarray):
         return [float(x) for x in v]
     return float(v)
+
+
+def _fields_json(fields) -> dict:
+    """The JSON body of a transform from its ``(name, value)`` fields in order: numbers and
+    vectors as floats, a child shape as its JSON."""
+    return {k: v.to_json() if isinstance(v, Shape) else _tolist(v) for k, v in fields}
 
 
 def _box_sdf(q: np.ndarray, half: np.ndarray) -> np.ndarray:
@@ -516,45 +523,46 @@ class _SetOperation(Shape):
         return f"{type(self).__name__}({', '.join(repr(s) for s in self.shapes)})"
 
 
-class Union(_SetOperation):
-    """Points in any of the shapes; sdf = min of the children's sdf. Bounds: the box around all."""
+class _Fold(_SetOperation):
+    """Union and Intersection: the children folded with one rule. ``_join``: how two
+    ``_contains`` masks combine (``operator.or_`` / ``and_``); ``_pick``, ``_other``: the
+    reduction of the children's sdf and lower bounds, and of their upper bounds (``np.min`` /
+    ``np.max``)."""
 
-    _key = "union"
+    _join = staticmethod(operator.or_)
+    _pick = staticmethod(np.min)
+    _other = staticmethod(np.max)
 
     def _contains(self, p):
         out = self.shapes[0]._contains(p)
         for s in self.shapes[1:]:
-            out = out | s._contains(p)
+            out = self._join(out, s._contains(p))
         return out
 
     def _sdf(self, p):
-        return np.min([s._sdf(p) for s in self.shapes], axis=0)
+        return self._pick([s._sdf(p) for s in self.shapes], axis=0)
 
     def _bounds(self, d):
         b = [s._bounds(d) for s in self.shapes]
-        return np.min([x[0] for x in b], axis=0), np.max([x[1] for x in b], axis=0)
+        return self._pick([x[0] for x in b], axis=0), self._other([x[1] for x in b], axis=0)
+
+
+class Union(_Fold):
+    """Points in any of the shapes; sdf = min of the children's sdf. Bounds: the box around all."""
+
+    _key = "union"
 
     def __or__(self, other):
         return Union(*self.shapes, other)
 
 
-class Intersection(_SetOperation):
+class Intersection(_Fold):
     """Points in all of the shapes; sdf = max of the children's sdf. Bounds: the common box."""
 
     _key = "intersection"
-
-    def _contains(self, p):
-        out = self.shapes[0]._contains(p)
-        for s in self.shapes[1:]:
-            out = out & s._contains(p)
-        return out
-
-    def _sdf(self, p):
-        return np.max([s._sdf(p) for s in self.shapes], axis=0)
-
-    def _bounds(self, d):
-        b = [s._bounds(d) for s in self.shapes]
-        return np.max([x[0] for x in b], axis=0), np.min([x[1] for x in b], axis=0)
+    _join = staticmethod(operator.and_)
+    _pick = staticmethod(np.max)
+    _other = staticmethod(np.min)
 
     def __and__(self, other):
         return Intersection(*self.shapes, other)
@@ -716,13 +724,7 @@ class Rotate(Shape):
         return _affine_bounds(self._m(d), lo - c, hi - c, c)
 
     def to_json(self):
-        body = {"angles": _tolist(self.angles)}
-        if self.axis is not None:
-            body["axis"] = _tolist(self.axis)
-        if self.center is not None:
-            body["center"] = _tolist(self.center)
-        body["shape"] = self.shape.to_json()
-        return {"rotate": body}
+        return {"rotate": _fields_json(self._repr_fields())}
 
     def _repr_fields(self):
         f = [("angles", self.angles)]
@@ -782,11 +784,7 @@ class Scale(Shape):
         return (lo - c) * f + c, (hi - c) * f + c
 
     def to_json(self):
-        body = {"factor": _tolist(self.factor)}
-        if self.center is not None:
-            body["center"] = _tolist(self.center)
-        body["shape"] = self.shape.to_json()
-        return {"scale": body}
+        return {"scale": _fields_json(self._repr_fields())}
 
     def _repr_fields(self):
         f = [("factor", self.factor)]

@@ -30,7 +30,6 @@ from PySide6.QtCore import QPoint, QRect, QSettings, Qt, QTimer, Signal, Slot
 from PySide6.QtGui import QAction, QImage, QKeySequence, QPainter
 from PySide6.QtWidgets import (
     QApplication,
-    QCheckBox,
     QComboBox,
     QDockWidget,
     QDoubleSpinBox,
@@ -46,7 +45,6 @@ from PySide6.QtWidgets import (
     QMainWindow,
     QMessageBox,
     QProgressBar,
-    QPushButton,
     QScrollArea,
     QSlider,
     QSpinBox,
@@ -60,6 +58,7 @@ from PySide6.QtWidgets import (
 from chipsim.gui.gl_widget import GLView
 from chipsim.gui.parameter_panel import ParameterPanel
 from chipsim.gui.plotter import Plotter
+from chipsim.gui.widgets import button, check_box
 from chipsim.gui.worker import WorkerThread
 from chipsim.render import colormap as cm
 
@@ -296,8 +295,7 @@ class MainWindow(QMainWindow):
         self.colormap_box.currentTextChanged.connect(
             lambda name: self.view.update_settings(colormap=name))
         form.addRow("Colour map", self.colormap_box)
-        self.global_range = QCheckBox("global min/max")
-        self.global_range.toggled.connect(self._on_range_mode)
+        self.global_range = check_box("global min/max", self._on_range_mode)
         form.addRow("", self.global_range)
         # a fixed colour range the user types, per attribute, in the attribute's unit; an
         # empty field keeps that end automatic (local or global)
@@ -319,12 +317,10 @@ class MainWindow(QMainWindow):
         range_row.addWidget(self.range_unit)
         form.addRow("Fixed range", range_row)
         range_buttons = QHBoxLayout()
-        self.range_fix = QPushButton("Fix range")
-        self.range_fix.setToolTip("colour over the typed min and max (Return in a field)")
-        self.range_fix.clicked.connect(self.apply_fixed_range)
-        self.range_auto = QPushButton("Auto")
-        self.range_auto.setToolTip("empty both fields: the automatic range again")
-        self.range_auto.clicked.connect(lambda: self.set_fixed_range("", ""))
+        self.range_fix = button("Fix range", self.apply_fixed_range,
+                                "colour over the typed min and max (Return in a field)")
+        self.range_auto = button("Auto", lambda: self.set_fixed_range("", ""),
+                                 "empty both fields: the automatic range again")
         range_buttons.addWidget(self.range_fix)
         range_buttons.addWidget(self.range_auto)
         form.addRow("", range_buttons)
@@ -333,11 +329,11 @@ class MainWindow(QMainWindow):
         self.range_message.setStyleSheet("color: #d9534f")
         self.range_message.hide()
         form.addRow("", self.range_message)
-        self.vector_field = QCheckBox("vector field")
-        self.vector_field.toggled.connect(lambda on: self.view.update_settings(vector_field=on))
+        self.vector_field = check_box(
+            "vector field", lambda on: self.view.update_settings(vector_field=on))
         form.addRow("", self.vector_field)
-        self.flat = QCheckBox("flat shading (exact colours)")
-        self.flat.toggled.connect(
+        self.flat = check_box(
+            "flat shading (exact colours)",
             lambda on: self.view.update_settings(shading="flat" if on else "lit"))
         form.addRow("", self.flat)
         self.view_box = QComboBox()
@@ -345,11 +341,9 @@ class MainWindow(QMainWindow):
         self.view_box.setToolTip("camera preset; Home refits the view with it")
         self.view_box.activated.connect(lambda _i: self.set_view(self.view_box.currentText()))
         form.addRow("View", self.view_box)
-        self.free_camera = QCheckBox("free camera")
-        self.free_camera.toggled.connect(self._on_free_camera)
+        self.free_camera = check_box("free camera", self._on_free_camera)
         form.addRow("", self.free_camera)
-        self.show_plotter = QCheckBox("show plotter")
-        self.show_plotter.toggled.connect(self.plotter.setVisible)
+        self.show_plotter = check_box("show plotter", self.plotter.setVisible)
         form.addRow("", self.show_plotter)
         self.plot_quantity = QComboBox()
         self.plot_quantity.setToolTip("the plotter's third chart: max speed, or the maximum "
@@ -357,17 +351,16 @@ class MainWindow(QMainWindow):
                                       "choice starts that chart from the next step on")
         self.plot_quantity.currentIndexChanged.connect(self._on_plot_quantity)
         form.addRow("Plotter chart", self.plot_quantity)
-        self.cull = QCheckBox("hide buried particles (faster)")
-        self.cull.setChecked(True)
-        self.cull.setToolTip("skip particles inside a solid in scenes of 20,000 particles "
-                             "or more; they are drawn again in a clipping slab")
-        self.cull.toggled.connect(lambda on: self.view.update_settings(cull_hidden=on))
+        self.cull = check_box("hide buried particles (faster)",
+                              lambda on: self.view.update_settings(cull_hidden=on), True,
+                              "skip particles inside a solid in scenes of 20,000 particles "
+                              "or more; they are drawn again in a clipping slab")
         form.addRow("", self.cull)
-        self.surfaces_box = QCheckBox("rigid surfaces and symmetry planes")
-        self.surfaces_box.setChecked(True)
-        self.surfaces_box.setToolTip("draw the tool, anvil and floor modelled as implicit "
-                                     "surfaces as shaded geometry (off: their particles)")
-        self.surfaces_box.toggled.connect(lambda on: self.view.update_settings(rigid_surfaces=on))
+        self.surfaces_box = check_box("rigid surfaces and symmetry planes",
+                                      lambda on: self.view.update_settings(rigid_surfaces=on),
+                                      True, "draw the tool, anvil and floor modelled as "
+                                      "implicit surfaces as shaded geometry (off: their "
+                                      "particles)")
         form.addRow("", self.surfaces_box)
         # hide or show bodies and materials (their particles and rigid surfaces)
         self.shown_list = QListWidget()
@@ -375,15 +368,14 @@ class MainWindow(QMainWindow):
         self.shown_list.setFixedHeight(60)
         self.shown_list.itemChanged.connect(lambda _item: self._on_shown())
         form.addRow("Show", self.shown_list)
-        self.rings = QCheckBox("smoothing-length spheres")
-        self.rings.toggled.connect(lambda on: self.view.update_settings(smoothing_spheres=on))
+        self.rings = check_box("smoothing-length spheres",
+                               lambda on: self.view.update_settings(smoothing_spheres=on))
         form.addRow("", self.rings)
-        self.grid = QCheckBox("neighbour-grid cells")
-        self.grid.toggled.connect(lambda on: self.view.update_settings(grid_cells=on))
+        self.grid = check_box("neighbour-grid cells",
+                              lambda on: self.view.update_settings(grid_cells=on))
         form.addRow("", self.grid)
         clip_row = QHBoxLayout()
-        self.clip = QCheckBox("one layer")
-        self.clip.toggled.connect(self._on_clip)
+        self.clip = check_box("one layer", self._on_clip)
         self.clip_axis = QComboBox()
         self.clip_axis.addItems(AXES)
         self.clip_axis.setCurrentIndex(2)
@@ -418,8 +410,7 @@ class MainWindow(QMainWindow):
         exp = QGroupBox("Export")
         eform = QFormLayout(exp)
         frow = QHBoxLayout()
-        self.frames_box = QCheckBox("Frames every")
-        self.frames_box.toggled.connect(self._on_frames)
+        self.frames_box = check_box("Frames every", self._on_frames)
         self.frames_every = QSpinBox()
         self.frames_every.setRange(1, 10_000_000)
         self.frames_every.setValue(100)
@@ -428,20 +419,16 @@ class MainWindow(QMainWindow):
         frow.addWidget(self.frames_box)
         frow.addWidget(self.frames_every)
         eform.addRow(frow)
-        self.shot_button = QPushButton("Screenshot")
-        self.shot_button.clicked.connect(self.screenshot_dialog)
+        self.shot_button = button("Screenshot", self.screenshot_dialog)
         eform.addRow(self.shot_button)
         col.addWidget(exp)
 
         # simulation (user guide 3.1)
         sim = QGroupBox("Simulation")
         srow = QHBoxLayout(sim)
-        self.start_button = QPushButton("Start")
-        self.start_button.clicked.connect(self.toggle_running)
-        self.step_button = QPushButton("Step")
-        self.step_button.clicked.connect(self.step_once)
-        self.reset_button = QPushButton("Reset")
-        self.reset_button.clicked.connect(self.reset)
+        self.start_button = button("Start", self.toggle_running)
+        self.step_button = button("Step", self.step_once)
+        self.reset_button = button("Reset", self.reset)
         for b in (self.start_button, self.step_button, self.reset_button):
             srow.addWidget(b)
         col.addStretch(1)
@@ -793,10 +780,8 @@ class MainWindow(QMainWindow):
         self._cmd_save.emit(str(path))
 
     def save_state_dialog(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Save state", self._default_out("state.h5"),
-                                              "ChipSim state (*.h5)")
-        if path:
-            self.save_state(path)
+        self._file_dialog(QFileDialog.getSaveFileName, "Save state", "state.h5",
+                          "ChipSim state (*.h5)", self.save_state)
 
     def load_state(self, path) -> None:
         """Resume from a state file (HDF5) in the worker; errors go to the dialog."""
@@ -805,10 +790,15 @@ class MainWindow(QMainWindow):
         self._cmd_load_state.emit(str(path))
 
     def load_state_dialog(self) -> None:
-        path, _ = QFileDialog.getOpenFileName(self, "Load state", self._default_out(""),
-                                              "ChipSim state (*.h5);;All files (*)")
+        self._file_dialog(QFileDialog.getOpenFileName, "Load state", "",
+                          "ChipSim state (*.h5);;All files (*)", self.load_state)
+
+    def _file_dialog(self, ask, title: str, name: str, filters: str, then) -> None:
+        """Ask for a file (``QFileDialog.getSaveFileName`` or ``getOpenFileName``) starting
+        in the output folder at ``name``; ``then(path)`` unless cancelled."""
+        path, _ = ask(self, title, self._default_out(name), filters)
         if path:
-            self.load_state(path)
+            then(path)
 
     def save_screenshot(self, path) -> Path:
         """Render the current view (with legend) and save it as PNG."""
@@ -849,10 +839,8 @@ class MainWindow(QMainWindow):
                 self.show_error("Screenshot", str(err))
 
     def plot_csv_dialog(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self, "Plot data", self._default_out("plot.csv"),
-                                              "CSV (*.csv)")
-        if path:
-            self.plotter.to_csv(path)
+        self._file_dialog(QFileDialog.getSaveFileName, "Plot data", "plot.csv", "CSV (*.csv)",
+                          self.plotter.to_csv)
 
     def set_attribute(self, name: str) -> None:
         """Colour by attribute ``name`` (its key, e.g. "speed"; must be available). The list

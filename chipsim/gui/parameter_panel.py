@@ -34,7 +34,6 @@ from PySide6.QtWidgets import (
     QHBoxLayout,
     QLabel,
     QLineEdit,
-    QPushButton,
     QScrollArea,
     QVBoxLayout,
     QWidget,
@@ -42,6 +41,7 @@ from PySide6.QtWidgets import (
 
 from chipsim.docs import SECTIONS
 from chipsim.errors import ChipSimError, ProjectError
+from chipsim.gui.widgets import button
 from chipsim.parameters import BY_KEY, DERIVED, PARAMS, RENAMED, Param
 
 #: types whose text is taken as is (no JSON quotes)
@@ -194,15 +194,12 @@ class ParameterPanel(QWidget):
         self.summary.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
         col.addWidget(self.summary)
         row = QHBoxLayout()
-        self.apply_button = QPushButton("Apply")
-        self.apply_button.setToolTip("rebuild the scene with these values (as Reset does)")
-        self.apply_button.clicked.connect(self.apply)
-        self.revert_button = QPushButton("Revert")
-        self.revert_button.setToolTip("back to the values the scene was built with")
-        self.revert_button.clicked.connect(self.revert)
-        self.save_button = QPushButton("Save as...")
-        self.save_button.setToolTip("write the project with these values as JSON")
-        self.save_button.clicked.connect(self.save_as_dialog)
+        self.apply_button = button("Apply", self.apply,
+                                   "rebuild the scene with these values (as Reset does)")
+        self.revert_button = button("Revert", self.revert,
+                                    "back to the values the scene was built with")
+        self.save_button = button("Save as...", self.save_as_dialog,
+                                  "write the project with these values as JSON")
         for b in (self.apply_button, self.revert_button, self.save_button):
             row.addWidget(b)
         col.addLayout(row)
