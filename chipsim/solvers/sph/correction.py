@@ -28,22 +28,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from chipsim.solvers import shared_kernels as SK
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph.linalg import inv_transpose
 
 #: a moment matrix with |det M| below this is treated as singular (fewer than d independent
 #: neighbours); its particle keeps the uncorrected gradient and is flagged
 SINGULAR_DET = 1e-8
-
-
-@njit(cache=True, inline="always")
-def _dist2(x, i, j):
-    """``|x_i - x_j|^2`` [m^2]."""
-    r2 = 0.0
-    for k in range(x.shape[1]):
-        t = x[i, k] - x[j, k]
-        r2 += t * t
-    return r2
 
 
 @njit(cache=True, inline="always")
@@ -74,7 +65,7 @@ def _corrected(x, V, start, index, kind, H, g, c, L, ok):
         M = np.zeros((d, d))
         for p in range(start[i], start[i + 1]):
             j = index[p]
-            r = np.sqrt(_dist2(x, i, j))
+            r = np.sqrt(SK.dist2(x, i, j))
             cij = 0.0
             if r > 0.0:
                 cij = -K.dw_over_r(kind, r, H, d)
@@ -149,7 +140,7 @@ def _plain(x, start, index, kind, H, g):
     for i in prange(n):
         for p in range(start[i], start[i + 1]):
             j = index[p]
-            r = np.sqrt(_dist2(x, i, j))
+            r = np.sqrt(SK.dist2(x, i, j))
             f = K.dw_over_r(kind, r, H, d) if r > 0.0 else 0.0
             for k in range(d):
                 g[p, k] = f * (x[i, k] - x[j, k])

@@ -54,6 +54,7 @@ import math
 
 from numba import njit, prange
 
+from chipsim.solvers import shared_kernels as SK
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph.fluid import FLUID
 from chipsim.solvers.sph.parallel import twin
@@ -113,10 +114,7 @@ def density_gradient(x, m, rho, role, start, index, kg, H, grad):
             j = index[q]
             if role[j] != FLUID:
                 continue
-            e0 = x[j, 0] - x[i, 0]
-            e1 = x[j, 1] - x[i, 1]
-            e2 = x[j, 2] - x[i, 2] if d == 3 else 0.0
-            r2 = e0 * e0 + e1 * e1 + e2 * e2
+            e0, e1, e2, r2 = SK.sep3(x, j, i)
             if r2 >= H2 or r2 == 0.0:
                 continue
             # grad_i W_ij = gw (x_i - x_j) = -gw e: c = -gw V_j >= 0

@@ -80,6 +80,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from chipsim.solvers import shared_kernels as SK
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph import plasticity as PL
 from chipsim.solvers.sph import ul_passes as UP
@@ -577,20 +578,9 @@ def filter_pairs(start, index, active, group):
     return out_start, out
 
 
-@njit(cache=True, nogil=True)
-def max_displacement2(x, x_ref):
-    """``max_i |x_i - x_ref_i|^2`` [m^2]; NaN when a position is not finite (the Verlet check,
-    as ``VerletList.needs_rebuild``, a serial loop)."""
-    n, d = x.shape
-    mx = 0.0
-    for i in range(n):
-        s = 0.0
-        for k in range(d):
-            t = x[i, k] - x_ref[i, k]
-            s += t * t
-        if not (s <= mx):
-            mx = s
-    return mx
+#: ``max_i |x_i - x_ref_i|^2`` [m^2] for the Verlet check (``ul_solid``): the shared kernel
+#: (``shared_kernels.max_displacement2``), its serial version, like the other O(n) helpers here
+max_displacement2 = SK.max_displacement2.serial
 
 
 @njit(cache=True, nogil=True)

@@ -1,41 +1,19 @@
 """The pair passes of the updated-Lagrangian solid written once for 2D and 3D.
 
 ``TEMPLATE`` is the source of ``pass1``, ``pass2``, ``pass2_pairs`` and ``pass2_gather`` (the
-physics: ``ul_kernels``'s docstring) with the dimension ``D`` left open; ``load(D)`` expands it
-into a real module ``_generated/ul_passes_{D}d.py`` (written only when its text changes, so
-numba's ``cache=True`` keeps its compiled code across processes) and imports it. The expanded
-code is plain scalar code, unrolled over the dimension, as one writes it by hand: no loops over
-``k`` or small arrays in the pair loops.
+physics: ``ul_kernels``'s docstring) with the dimension ``D`` left open (the syntax: ``codegen``);
+``load(D)`` expands it into the module ``_generated/ul_passes_{D}d.py`` and imports it. The
+expanded code is plain scalar code, unrolled over the dimension, as one writes it by hand: no
+loops over ``k`` or small arrays in the pair loops. The fields see the pack columns
+(``columns``) and the helpers ``lsum`` and ``gradient9`` besides ``codegen``'s.
 
-Template syntax (line based):
-
-- ``{expr}``: a Python expression of ``D``, the column numbers (``columns``), ``k``, ``l`` and
-  the helpers below (the outermost braces delimit it: f-strings inside are fine);
-- a line ending in ``#@ k`` stands once per ``k < D``; ``#@ kl`` once per pair ``k, l < D``
-  (row-major); ``#@ k<=l`` once per pair ``k <= l`` (the upper triangle of a symmetric matrix);
-- ``dot("a# * b#")``: ``a0 * b0 + a1 * b1 (+ a2 * b2)``, ``#`` standing for the index, summed
-  left to right (the order of the hand-written sums); ``dot(lambda t: ...)`` the same with a
-  term made by a function of the index;
-- ``sym(k, l)``: the name suffix ``"kl"`` of a symmetric matrix stored as its upper triangle
-  (``k <= l``); ``lsum(k)``, ``gradient9()``: two sums of the passes (their docstrings);
-- lines ``#@if COND``, ``#@else``, ``#@end``: parts that only one dimension has (the inverse of
-  the moment matrix, the artificial stress); ``COND`` a Python expression of ``D``;
-- a line ``#@use NAME KEY=VALUE ...``: the snippet ``NAME`` (``SNIPPETS``: the parts that two
-  passes share) at the line's indentation, with ``$KEY`` replaced by ``VALUE``.
-
-The generated folder holds a ``.gitignore`` (``*``) of its own; where the package folder cannot
-be written, the modules go to a user cache folder (``~/.cache/chipsim/generated``).
 """
 
 from __future__ import annotations
 
 import hashlib
-import importlib.util
-import os
-import re
-import sys
-import tempfile
-from pathlib import Path
+
+from chipsim.solvers.sph import codegen
 
 
 def columns(D: int) -> dict[str, int]:
@@ -379,166 +357,28 @@ from chipsim.solvers.sph.ul_kernels import (
     _artificial_stress_3d, _material_update, _pair_kernel, _store_update, fused_path)
 '''
 
-_REPEAT = re.compile(r"\s*#@ (k|kl|k<=l)\s*$")
-
-
-def _context(D: int, **index) -> dict:
-    def dot(term) -> str:
-        """``term(0) + term(1) (+ term(2))``; a string term: ``#`` stands for the index."""
-        if isinstance(term, str):
-            pattern = term
-            term = lambda t: pattern.replace("#", str(t))  # noqa: E731
-        return " + ".join(term(t) for t in range(D))
-
-    def sym(a: int, b: int) -> str:
-        """The name suffix of entry ``(a, b)`` of a symmetric matrix (its upper triangle)."""
-        return f"{min(a, b)}{max(a, b)}"
-
+def _extra(D: int) -> dict:
     def lsum(k: int) -> str:
         """Row ``k`` of ``(L_i + L_j) e`` in the hourglass viscosity."""
         bl = columns(D)["BL"]
-        return dot(lambda t: f"(L{k}{t} + B[j, {bl + D * k + t}]) * e{t}")
+        return " + ".join(f"(L{k}{t} + B[j, {bl + D * k + t}]) * e{t}" for t in range(D))
 
     def gradient9() -> str:
         """The velocity gradient as the 9-tuple of a 3 x 3 matrix (zeros out of plane)."""
         return ", ".join(f"l{k}{l}" if k < D and l < D else "0.0"
                          for k in range(3) for l in range(3))
 
-    ctx = dict(columns(D), D=D, dot=dot, sym=sym, lsum=lsum, gradient9=gradient9)
-    ctx.update(index)
-    return ctx
-
-
-def _fill(line: str, ctx: dict) -> str:
-    """``line`` with each outermost ``{expr}`` replaced by its value (``expr`` may hold
-    f-strings with braces of their own)."""
-    out = []
-    depth = 0
-    begin = 0
-    last = 0
-    for pos, ch in enumerate(line):
-        if ch == "{":
-            if depth == 0:
-                begin = pos
-            depth += 1
-        elif ch == "}":
-            depth -= 1
-            if depth == 0:
-                out.append(line[last:begin])
-                out.append(str(eval(line[begin + 1:pos], dict(ctx))))
-                last = pos + 1
-    if depth != 0:
-        raise ValueError(f"ul_passes: unbalanced braces in template line {line!r}")
-    out.append(line[last:])
-    return "".join(out)
-
-
-def _use(text: str) -> str:
-    """``text`` with each ``#@use NAME KEY=VALUE ...`` line replaced by the snippet ``NAME``
-    (``SNIPPETS``) at that line's indentation, ``$KEY`` in it by ``VALUE``."""
-    out = []
-    for line in text.split("\n"):
-        stripped = line.strip()
-        if not stripped.startswith("#@use "):
-            out.append(line)
-            continue
-        name, *args = stripped[6:].split()
-        body = SNIPPETS[name].strip("\n")
-        for arg in args:
-            key, value = arg.split("=", 1)
-            body = body.replace("$" + key, value)
-        indent = line[:len(line) - len(line.lstrip())]
-        out.extend(_use("\n".join(indent + b if b else b for b in body.split("\n")))
-                   .split("\n"))
-    return "\n".join(out)
-
-
-def expand(text: str, D: int) -> str:
-    """The template ``text`` expanded for dimension ``D`` (module docstring)."""
-    text = _use(text)
-    out = []
-    keep = [True]
-    for line in text.split("\n"):
-        stripped = line.strip()
-        if stripped.startswith("#@if "):
-            keep.append(keep[-1] and bool(eval(stripped[5:], {}, {"D": D})))
-            continue
-        if stripped == "#@else":
-            top = keep.pop()
-            keep.append(keep[-1] and not top)
-            continue
-        if stripped == "#@end":
-            keep.pop()
-            continue
-        if not keep[-1]:
-            continue
-        rep = _REPEAT.search(line)
-        if rep is None:
-            out.append(_fill(line, _context(D)))
-            continue
-        body = line[:rep.start()]
-        kind = rep.group(1)
-        if kind == "k":
-            idx = [(k, 0) for k in range(D)]
-        elif kind == "kl":
-            idx = [(k, l) for k in range(D) for l in range(D)]
-        else:
-            idx = [(k, l) for k in range(D) for l in range(k, D)]
-        for k, l in idx:
-            out.append(_fill(body, _context(D, k=k, l=l)))
-    return "\n".join(out)
+    return dict(columns(D), lsum=lsum, gradient9=gradient9)
 
 
 def source(D: int) -> str:
     """The text of the generated module for dimension ``D``."""
     digest = hashlib.sha1(("".join(SNIPPETS.values()) + TEMPLATE + HEADER).encode()).hexdigest()
-    return HEADER.format(D=D, hash=digest[:12]) + expand(TEMPLATE, D)
-
-
-def _folders():
-    yield Path(__file__).resolve().parent / "_generated"
-    yield Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "chipsim" / "generated"
-
-
-def _write(folder: Path, name: str, text: str) -> Path:
-    """``folder/name`` with ``text``, rewritten (atomically) only when it differs: an
-    unchanged file keeps its time stamp, and with it numba's cache of its functions."""
-    folder.mkdir(parents=True, exist_ok=True)
-    ignore = folder / ".gitignore"
-    if not ignore.exists():
-        ignore.write_text("*\n")
-    path = folder / name
-    try:
-        if path.read_text() == text:
-            return path
-    except OSError:
-        pass
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=name, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
-    return path
+    return (HEADER.format(D=D, hash=digest[:12])
+            + codegen.expand(TEMPLATE, D, SNIPPETS, _extra(D)))
 
 
 def load(D: int):
     """The generated module of dimension ``D`` (2 or 3): ``pass1``, ``pass2``,
     ``pass2_pairs``, ``pass2_gather``."""
-    name = f"chipsim.solvers.sph._generated.ul_passes_{D}d"
-    if name in sys.modules:
-        return sys.modules[name]
-    text = source(D)
-    error = None
-    for folder in _folders():
-        try:
-            path = _write(folder, f"ul_passes_{D}d.py", text)
-            break
-        except OSError as err:
-            error = err
-    else:
-        raise OSError(f"ul_passes: no folder to write the {D}D passes to") from error
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    return codegen.load(f"ul_passes_{D}d", source(D))
