@@ -31,6 +31,7 @@ be written, the modules go to a user cache folder (``~/.cache/chipsim/generated`
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import os
 import re
@@ -169,16 +170,42 @@ def _write(folder: Path, name: str, text: str) -> Path:
     return path
 
 
-def load(stem: str, text: str):
-    """The module ``chipsim.solvers.sph._generated.{stem}`` with the source ``text`` (a
-    template's expansion), written to a file and imported."""
+def _key(stem: str, files) -> str:
+    """A digest of the sources that make the module ``stem``: this file and ``files`` (the
+    template's module)."""
+    h = hashlib.sha1(stem.encode())
+    for f in (__file__, *files):
+        h.update(Path(f).read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _current(path: Path, tag: str) -> bool:
+    """``path`` exists and was made from the same sources (its second line is ``tag``)."""
+    try:
+        with open(path) as fh:
+            fh.readline()
+            return fh.readline().rstrip("\n") == tag
+    except OSError:
+        return False
+
+
+def load(stem: str, make, files):
+    """The module ``chipsim.solvers.sph._generated.{stem}``: the text ``make()`` (a template's
+    expansion, a docstring line first) written to a file and imported. ``files``: the sources
+    besides this module that ``make`` depends on; while they are unchanged the file is used as
+    it is, without expanding the template again."""
     name = f"chipsim.solvers.sph._generated.{stem}"
     if name in sys.modules:
         return sys.modules[name]
+    tag = f"# made from sources {_key(stem, files)}"
     error = None
     for folder in _folders():
+        path = folder / f"{stem}.py"
+        if _current(path, tag):
+            break
         try:
-            path = _write(folder, f"{stem}.py", text)
+            first, _, rest = make().partition("\n")
+            path = _write(folder, f"{stem}.py", f"{first}\n{tag}\n{rest}")
             break
         except OSError as err:
             error = err
