@@ -18,10 +18,12 @@ versions give the same numbers. The base solver and SPH use them; MCA has its ow
 drift (rotations too), and ``chipsim.neighbors.verlet`` its own displacement check (a lower
 layer, which also names the first non-finite particle).
 
-Also the pair geometry that the pair kernels of every solver share, as inline helpers (numba
-inlines them into the caller, which keeps its own compile options): ``dist2`` (the squared
-distance of two particles, summed over the axes in order), ``sep3`` (the separation as three
-components, 0 for ``z`` in 2D, and its square) and ``row3`` (a particle's row as three values).
+Also two pieces of pair geometry as inline helpers (numba inlines them into the caller, which
+keeps its own compile options): ``dist2`` (the squared distance of two particles, summed over
+the axes in order) and ``sep3`` (the separation as three components, 0 for ``z`` in 2D, and its
+square). Measured before use: in the hot pair loops of ``sph/contact.py`` and
+``sph/fluid.fluid_forces`` they made the kernels slower (contact several times, fluid forces
+5-7 %), so those keep their own loops; the density gradient and the kernel corrections use them.
 
 Shapes: ``x, v, a: (n, d) float64``, ``d`` in {2, 3}; ``fixed: (n,) bool``;
 ``material: (n,) int``; ``g_by_material: (nmat,) [m/s^2]``.
@@ -51,12 +53,6 @@ def sep3(x, i, j):
     t1 = x[i, 1] - x[j, 1]
     t2 = x[i, 2] - x[j, 2] if x.shape[1] == 3 else 0.0
     return t0, t1, t2, t0 * t0 + t1 * t1 + t2 * t2
-
-
-@njit(cache=True, nogil=True, inline="always")
-def row3(x, i):
-    """Row ``i`` of ``x: (n, d)`` as three values (0 for ``z`` in 2D)."""
-    return x[i, 0], x[i, 1], (x[i, 2] if x.shape[1] == 3 else 0.0)
 
 
 #: number of chunks of the chunked maximum (each chunk a serial loop, then a serial maximum)

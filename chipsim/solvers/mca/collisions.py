@@ -50,7 +50,6 @@ import math
 
 from numba import njit
 
-from chipsim.solvers import shared_kernels as SK
 from chipsim.solvers.mca.forces import R0, pair_potential
 
 
@@ -75,7 +74,10 @@ def collide(x, v, m, fixed, material, body, prow, j, contact, linked, P, calibra
             continue
         a, b = material[i], material[jj]
         r0 = P[R0, a, b]
-        r2 = SK.dist2(x, i, jj)
+        r2 = 0.0
+        for k in range(d):
+            dk = x[i, k] - x[jj, k]
+            r2 += dk * dk
         if r2 >= r0 * r0 or r2 == 0.0:
             continue
         # d = x_i - x_j; approaching when (v_i - v_j) . d < 0

@@ -12,8 +12,8 @@ Template syntax (line based):
 - ``{expr}``: a Python expression of ``D``, ``k``, ``l``, the helpers below and the names the
   template adds (column numbers, helpers of its own); the outermost braces delimit it, so
   f-strings inside are fine;
-- a line ending in ``#@ k`` stands once per ``k < D``; ``#@ kl`` once per pair ``k, l < D``
-  (row-major); ``#@ k<=l`` once per pair ``k <= l`` (the upper triangle of a symmetric matrix);
+- a line ending in ``#@ k`` stands once per ``k < D`` (where a field does not leave it empty);
+  ``#@ kl`` once per pair ``k, l < D`` (row-major); ``#@ k<=l`` once per pair ``k <= l`` (the upper triangle of a symmetric matrix);
   ``#@ kb`` once per ``k < D`` and ``b < D (D + 1) / 2`` (the index of such a pair);
 - ``dot("a# * b#")``: ``a0 * b0 + a1 * b1 (+ a2 * b2)``, ``#`` standing for the index, summed
   left to right (the order of the hand-written sums); ``dot(lambda t: ...)`` the same with a
@@ -140,7 +140,9 @@ def expand(text: str, D: int, snippets: dict, extra: dict) -> str:
         else:
             idx = [(k, l) for k in range(D) for l in range(k, D)]
         for k, l in idx:
-            out.append(_fill(body, dict(ctx, k=k, l=l, b=l)))
+            filled = _fill(body, dict(ctx, k=k, l=l, b=l))
+            if filled.strip():                 # (a field may leave a repeat empty)
+                out.append(filled)
     return "\n".join(out)
 
 

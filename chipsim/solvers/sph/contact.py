@@ -26,19 +26,9 @@ from __future__ import annotations
 
 import math
 
-from numba import njit, prange
+from numba import prange
 
-from chipsim.solvers import shared_kernels as SK
 from chipsim.solvers.sph.parallel import twin
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _may_touch(can_touch, group, i, j, gi):
-    """Particles ``i`` (of group ``gi``) and ``j`` can touch: ``j`` touches at all, the groups
-    differ, and not both are walls (``contact_forces``)."""
-    if can_touch[j] == 0 or group[j] == gi:
-        return False
-    return not (can_touch[i] == 2 and can_touch[j] == 2)
 
 
 @twin
@@ -65,10 +55,15 @@ def contact_forces(x, v, m, radius, group, can_touch, free, E, material, start, 
         Ei = E[material[i]]
         for p in range(start[i], start[i + 1]):
             j = index[p]
-            if not _may_touch(can_touch, group, i, j, gi):
+            if can_touch[j] == 0 or group[j] == gi:
+                continue
+            if can_touch[i] == 2 and can_touch[j] == 2:
                 continue
             d0 = radius[i] + radius[j]
-            r2 = SK.dist2(x, i, j)
+            r2 = 0.0
+            for k in range(d):
+                t = x[i, k] - x[j, k]
+                r2 += t * t
             if r2 >= d0 * d0 or r2 == 0.0:
                 continue
             r = math.sqrt(r2)
@@ -105,12 +100,17 @@ def contact_energy(x, radius, group, can_touch, free, E, material, start, index,
         Ei = E[material[i]]
         for p in range(start[i], start[i + 1]):
             j = index[p]
-            if not _may_touch(can_touch, group, i, j, gi):
+            if can_touch[j] == 0 or group[j] == gi:
+                continue
+            if can_touch[i] == 2 and can_touch[j] == 2:
                 continue
             if not free[i] and not free[j]:
                 continue
             d0 = radius[i] + radius[j]
-            r2 = SK.dist2(x, i, j)
+            r2 = 0.0
+            for k in range(d):
+                t = x[i, k] - x[j, k]
+                r2 += t * t
             if r2 >= d0 * d0:
                 continue
             Ej = E[material[j]]

@@ -53,7 +53,6 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from chipsim.solvers import shared_kernels as SK
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph.parallel import twin
 
@@ -73,7 +72,10 @@ def summation_density(x, m, Vb, rho0, material, role, start, index, kw, H, rho):
         acc = m[i] * K.w(kw, 0.0, H, d)
         for p in range(start[i], start[i + 1]):
             j = index[p]
-            r2 = SK.dist2(x, i, j)
+            r2 = 0.0
+            for k in range(d):
+                t = x[i, k] - x[j, k]
+                r2 += t * t
             if r2 >= H * H:
                 continue
             wv = K.w(kw, math.sqrt(r2), H, d)
@@ -97,13 +99,22 @@ def continuity_rate(x, v, m, Vb, rho0, material, role, start, index, kg, H, drho
         if role[i] != FLUID:
             continue
         r0 = rho0[material[i]]
-        vi0, vi1, vi2 = SK.row3(v, i)
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2] if d == 3 else 0.0
+        vi0 = v[i, 0]
+        vi1 = v[i, 1]
+        vi2 = v[i, 2] if d == 3 else 0.0
         acc = 0.0
         for p in range(start[i], start[i + 1]):
             j = index[p]
-            t0, t1, t2, r2 = SK.sep3(x, i, j)
+            t0 = xi0 - x[j, 0]
+            t1 = xi1 - x[j, 1]
+            r2 = t0 * t0 + t1 * t1
             vr = (vi0 - v[j, 0]) * t0 + (vi1 - v[j, 1]) * t1
             if d == 3:
+                t2 = xi2 - x[j, 2]
+                r2 += t2 * t2
                 vr += (vi2 - v[j, 2]) * t2
             if r2 >= H2 or r2 == 0.0:
                 continue
@@ -188,7 +199,12 @@ def fluid_forces(x, v, m, rho, p, Vb, material, role, free, rho0, c0, visc, star
         ri = role[i]
         if ri != FLUID and ri != SOLID:
             continue
-        vi0, vi1, vi2 = SK.row3(v, i)
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2] if d == 3 else 0.0
+        vi0 = v[i, 0]
+        vi1 = v[i, 1]
+        vi2 = v[i, 2] if d == 3 else 0.0
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
@@ -202,7 +218,13 @@ def fluid_forces(x, v, m, rho, p, Vb, material, role, free, rho0, c0, visc, star
             dr = 0.0
             for q in range(start[i], start[i + 1]):
                 j = index[q]
-                dx0, dx1, dx2, r2 = SK.sep3(x, i, j)
+                dx0 = xi0 - x[j, 0]
+                dx1 = xi1 - x[j, 1]
+                r2 = dx0 * dx0 + dx1 * dx1
+                dx2 = 0.0
+                if d == 3:
+                    dx2 = xi2 - x[j, 2]
+                    r2 += dx2 * dx2
                 if r2 >= H2 or r2 == 0.0:
                     continue
                 dv0 = vi0 - v[j, 0]
@@ -261,7 +283,13 @@ def fluid_forces(x, v, m, rho, p, Vb, material, role, free, rho0, c0, visc, star
                 j = index[q]
                 if role[j] != FLUID:
                     continue
-                dx0, dx1, dx2, r2 = SK.sep3(x, j, i)
+                dx0 = x[j, 0] - xi0
+                dx1 = x[j, 1] - xi1
+                r2 = dx0 * dx0 + dx1 * dx1
+                dx2 = 0.0
+                if d == 3:
+                    dx2 = x[j, 2] - xi2
+                    r2 += dx2 * dx2
                 if r2 >= H2 or r2 == 0.0:
                     continue
                 vr = (v[j, 0] - vi0) * dx0 + (v[j, 1] - vi1) * dx1

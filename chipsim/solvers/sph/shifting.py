@@ -27,7 +27,6 @@ import math
 
 from numba import prange
 
-from chipsim.solvers import shared_kernels as SK
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph.fluid import FLUID
 from chipsim.solvers.sph.parallel import twin
@@ -55,7 +54,10 @@ def shifting_displacement(x, v, m, rho, Vb, role, free, start, index, kg, H, dt,
         div = 0.0
         for q in range(start[i], start[i + 1]):
             j = index[q]
-            t0, t1, t2, r2 = SK.sep3(x, i, j)
+            t0 = x[i, 0] - x[j, 0]
+            t1 = x[i, 1] - x[j, 1]
+            t2 = x[i, 2] - x[j, 2] if d == 3 else 0.0
+            r2 = t0 * t0 + t1 * t1 + t2 * t2
             if r2 >= H2 or r2 == 0.0:
                 continue
             Vj = m[j] / rho[j] if role[j] == FLUID else Vb[j]

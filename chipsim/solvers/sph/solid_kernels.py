@@ -21,7 +21,6 @@ import math
 
 from numba import prange
 
-from chipsim.solvers import shared_kernels as SK
 from chipsim.solvers.sph import kernels as K
 from chipsim.solvers.sph import solid_passes as SP
 from chipsim.solvers.sph.parallel import twin
@@ -57,8 +56,12 @@ def gather(x, v, x0, m, V, start, index, rev, z, c, free, active, material, av_a
         o0 = 0.0
         o1 = 0.0
         o2 = 0.0
-        xk0, xk1, xk2 = SK.row3(x, k)
-        vk0, vk1, vk2 = SK.row3(v, k)
+        xk0 = x[k, 0]
+        xk1 = x[k, 1]
+        xk2 = x[k, 2] if d == 3 else 0.0
+        vk0 = v[k, 0]
+        vk1 = v[k, 1]
+        vk2 = v[k, 2] if d == 3 else 0.0
         for p in range(start[k], start[k + 1]):
             q = rev[p]
             s0 += z[p, 0] - z[q, 0]

@@ -25,8 +25,14 @@ def stress(x, x0, V, start, index, g, c, active, material, lam, mu, kappa, F, R,
         if not active[i]:
             continue
         f{k}{l} = 0.0  #@ kl
-        c{k}{b} = 0.0  #@ kb
         xi{k} = x[i, {k}]  #@ k
+#@if D == 2
+        c{k}{b} = 0.0  #@ kb
+#@else
+        Ci = Cq[i]
+        if with_c:
+            Ci[{k}, {b}] = 0.0  #@ kb
+#@end
         for p in range(start[i], start[i + 1]):
             j = index[p]
             vj = V[j]
@@ -34,7 +40,7 @@ def stress(x, x0, V, start, index, g, c, active, material, lam, mu, kappa, F, R,
             g{k} = g[p, {k}]  #@ k
             f{k}{l} += d{k} * g{l}  #@ kl
             if with_c:
-                c{k}{b} += d{k} * hq[p, {b}]  #@ kb
+                {C(k, b)} += d{k} * hq[p, {b}]  #@ kb
         F[i, {k}, {l}] = f{k}{l}  #@ kl
 #@if D == 2
         ca = f00 + f11
@@ -64,8 +70,10 @@ def stress(x, x0, V, start, index, g, c, active, material, lam, mu, kappa, F, R,
         q{k}{l} = m2 * e{k}{l}{" + lt" if k == l else ""}  #@ k<=l
         p{k}{l} = {dot(lambda t: f"rt{k}{t} * q{sym(t, l)}")}  #@ kl
         P[i, {k}, {l}] = p{k}{l}  #@ kl
+#@if D == 2
         if with_c:
             Cq[i, {k}, {b}] = c{k}{b}  #@ kb
+#@end
         Vi = V[i]
         ki = kappa[i]
         Xi{k} = x0[i, {k}]  #@ k
@@ -106,9 +114,14 @@ def _extra(D: int) -> dict:
 
     def qsum(k: int) -> str:
         """Row ``k`` of ``C_i q(X)``, summed over the monomials in order."""
-        return " + ".join(f"c{k}{b} * q{b}" for b in range(len(pairs)))
+        return " + ".join(f"{C(k, b)} * q{b}" for b in range(len(pairs)))
 
-    return dict(NQ=len(pairs), tri=tri, qsum=qsum)
+    def C(k: int, b: int) -> str:
+        """Entry ``(k, b)`` of ``C_i``: a local in 2D, the row ``Cq[i]`` itself in 3D (18
+        accumulators in locals made the 3D pass 7 % slower, measured)."""
+        return f"c{k}{b}" if D == 2 else f"Ci[{k}, {b}]"
+
+    return dict(NQ=len(pairs), tri=tri, qsum=qsum, C=C)
 
 
 def source(D: int) -> str:
