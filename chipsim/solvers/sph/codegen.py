@@ -13,7 +13,8 @@ Template syntax (line based):
   template adds (column numbers, helpers of its own); the outermost braces delimit it, so
   f-strings inside are fine;
 - a line ending in ``#@ k`` stands once per ``k < D`` (where a field does not leave it empty);
-  ``#@ kl`` once per pair ``k, l < D`` (row-major); ``#@ k<=l`` once per pair ``k <= l`` (the upper triangle of a symmetric matrix);
+  ``#@ kl`` once per pair ``k, l < D`` (row-major); ``#@ k<=l`` once per pair ``k <= l`` (the
+  upper triangle of a symmetric matrix);
   ``#@ kb`` once per ``k < D`` and ``b < D (D + 1) / 2`` (the index of such a pair);
 - ``dot("a# * b#")``: ``a0 * b0 + a1 * b1 (+ a2 * b2)``, ``#`` standing for the index, summed
   left to right (the order of the hand-written sums); ``dot(lambda t: ...)`` the same with a

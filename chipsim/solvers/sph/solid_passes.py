@@ -3,11 +3,12 @@
 ``TEMPLATE`` is the source of ``stress`` (``solid_kernels``'s docstring: ``F_i``, ``C_i``,
 ``R_i``, ``P_i = R_i sigma_i`` and the bond forces ``z_p``) with the dimension ``D`` left open
 (the syntax: ``codegen``); ``load(D)`` expands it into ``_generated/solid_passes_{D}d.py`` and
-imports it. Only the polar rotation differs by dimension (closed form in 2D,
-``linalg.polar_rotation`` in 3D, which needs the scratch ``work: (n, 3, 3)``). The quadratic
+imports it. What differs by dimension: the polar rotation (closed form in 2D,
+``linalg.polar_rotation`` in 3D, which needs the scratch ``work: (n, 3, 3)``) and where ``C_i``
+is summed (``C(k, b)``: locals in 2D, the row ``Cq[i]`` in 3D, as measured fastest). The quadratic
 correction ``C_i: (d, NQ)`` has one column per monomial ``X_k X_l, k <= l`` (``NQ = d(d+1)/2``),
 in the order of the upper triangle. The fields see ``NQ``, ``tri(k, l)`` (the monomial's
-column) and ``qsum(k)`` (row ``k`` of ``C_i q(X)``) besides ``codegen``'s names; the repeat
+column), ``C(k, b)`` and ``qsum(k)`` (row ``k`` of ``C_i q(X)``) besides ``codegen``'s names; the repeat
 ``#@ kb`` runs over the rows ``k`` and the monomials ``b``.
 """
 
