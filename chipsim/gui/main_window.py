@@ -60,8 +60,8 @@ from chipsim.gui.parameter_panel import ParameterPanel
 from chipsim.gui.plotter import Plotter
 from chipsim.gui.widgets import button, check_box
 from chipsim.gui.worker import WorkerThread
-from chipsim.render import colormap as cm
 from chipsim.solvers.parallel import solver_threads
+from chipsim.render import colormap as cm
 
 MAX_RECENT = 8
 #: after a snapshot is on the screen, wait this many times what showing it cost (from its
