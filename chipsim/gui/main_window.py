@@ -60,7 +60,6 @@ from chipsim.gui.parameter_panel import ParameterPanel
 from chipsim.gui.plotter import Plotter
 from chipsim.gui.widgets import button, check_box
 from chipsim.gui.worker import WorkerThread
-from chipsim.solvers.parallel import solver_threads
 from chipsim.render import colormap as cm
 
 MAX_RECENT = 8
@@ -80,6 +79,12 @@ FALLBACK_RELEASE_MS = 1000
 AXES = ("x", "y", "z")
 #: replay: one step of the timeline every this many ms while playing
 REPLAY_INTERVAL_MS = 120
+
+
+def solver_threads() -> int:
+    """The threads the solver's parallel loops use (numba's thread pool)."""
+    import numba
+    return int(numba.get_num_threads())
 
 
 def available_cores() -> int:

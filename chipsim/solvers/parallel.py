@@ -61,12 +61,6 @@ def twin(fn=None, **options):
 _WORK = [-1]
 
 
-def solver_threads() -> int:
-    """The threads the solvers' parallel loops use (numba's thread pool)."""
-    import numba
-    return int(numba.get_num_threads())
-
-
 def set_work(n: int) -> None:
     """Choose serial or parallel kernels by ``n`` working particles (see ``SERIAL_BELOW``)."""
     _WORK[0] = int(n)
