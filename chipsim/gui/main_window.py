@@ -69,36 +69,11 @@ MAX_RECENT = 8
 #: the GUI thread spends at most a quarter of its time on frames, so it answers input within
 #: a frame's time (benchmarks/gui_event_gaps.py)
 PAINT_REST = 3.0
-#: the rest when the solver's threads take every core: a frame then displaces one of them, and
-#: each parallel loop of the step waits for its slowest thread, so the whole solver loses the
-#: frame's time; a rest of 12 frames keeps frames to 1/13 of the time (on 2 cores with a
-#: software rasteriser a frame costs 40-55 ms: about 1.5 frames a second)
-PAINT_REST_ALL_CORES = 12.0
 #: take the next snapshot after this long even if nothing was drawn (hidden view) [ms]
 FALLBACK_RELEASE_MS = 1000
 AXES = ("x", "y", "z")
 #: replay: one step of the timeline every this many ms while playing
 REPLAY_INTERVAL_MS = 120
-
-
-def solver_threads() -> int:
-    """The threads the solver's parallel loops use (numba's thread pool)."""
-    import numba
-    return int(numba.get_num_threads())
-
-
-def available_cores() -> int:
-    """The cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:                      # not on Linux
-        return os.cpu_count() or 1
-
-
-def paint_rest(threads: int, cores: int) -> float:
-    """The rest after a frame, in frames: ``PAINT_REST`` while the solver leaves a core to the
-    window, ``PAINT_REST_ALL_CORES`` when its threads take every core."""
-    return PAINT_REST if threads < cores else PAINT_REST_ALL_CORES
 
 
 class MainWindow(QMainWindow):
@@ -214,7 +189,7 @@ class MainWindow(QMainWindow):
         self._release_timer.setSingleShot(True)
         self._release_timer.timeout.connect(self.worker.snapshot_consumed)
         #: rest after a frame, in frames (PAINT_REST)
-        self.paint_rest = paint_rest(solver_threads(), available_cores())
+        self.paint_rest = PAINT_REST
         #: what showing the last snapshot cost [ms] (arrival to the swapped frame)
         self.last_frame_cost_ms = 0.0
         self.view.render_failed.connect(lambda msg: self.show_error("Renderer", msg))

@@ -122,15 +122,3 @@ def test_a_run_asks_the_main_window_for_no_new_layout(qtbot, window):
     # snapshot was the fault (10 or more here before the fix)
     assert len(layouts) <= 2, f"{len(layouts)} layout requests over {frames} snapshots"
     assert composed <= frames + 4, (composed, frames)
-
-
-def test_the_rest_between_frames_is_longer_when_the_solver_takes_every_core():
-    """A frame that displaces one of the solver's threads stalls every parallel loop, so with
-    a thread on each core the window rests ``PAINT_REST_ALL_CORES`` frames, else
-    ``PAINT_REST``."""
-    from chipsim.gui import main_window as MW
-    assert MW.paint_rest(1, 2) == MW.PAINT_REST
-    assert MW.paint_rest(2, 2) == MW.PAINT_REST_ALL_CORES
-    assert MW.paint_rest(4, 2) == MW.PAINT_REST_ALL_CORES
-    assert MW.PAINT_REST_ALL_CORES > MW.PAINT_REST
-    assert MW.available_cores() >= 1 and MW.solver_threads() >= 1
