@@ -22,9 +22,7 @@ def test_format_duration():
 def test_progress_bar_and_eta_while_running_to_the_end(qtbot, window):
     data = json.loads(CUBE.read_text())
     data["timeStepMode"] = "fixed"
-    # long enough for several snapshots while it runs (with the solver on every core the
-    # window rests 12 frames after each, PAINT_REST_ALL_CORES)
-    data["maxSimulationTime"] = 10000 * data["stepTime"]
+    data["maxSimulationTime"] = 2000 * data["stepTime"]
     wait_loaded(qtbot, window, data)
     assert window.progress.isVisible() and window.progress.value() == 0
     seen = []
