@@ -281,6 +281,9 @@ def main(argv=None) -> int:
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--stalls", type=float, default=0.0, metavar="MS",
                     help="print where the GUI and worker threads are when a gap passes MS")
+    ap.add_argument("--paint-rest", nargs="+", type=float, default=None, metavar="R",
+                    help="the 'after' window once per value of main_window.PAINT_REST (the rest "
+                         "after a frame, in frames), one after the other")
     ap.add_argument("--switch-interval", type=float, default=None, metavar="S",
                     help="sys.setswitchinterval for the whole run (experiments)")
     ap.add_argument("--before", default=BEFORE_COMMIT, metavar="COMMIT",
@@ -312,12 +315,23 @@ def main(argv=None) -> int:
                     before = before_tree(args.before)
                 row = run_before(before, project, n, args)
             else:
-                row = run_window(app, project, n, variant, args.profile, args.stalls)
-            row["alone_step_ms"] = alone if alone is not None else float("nan")
-            rows.append(row)
-            print(f"{project} [{variant}]: {row['particles']:,} particles, {n} steps in "
-                  f"{row['wall_s']:.1f} s; gaps median {row['gap_median_ms']:.1f} ms, "
-                  f"p95 {row['gap_p95_ms']:.1f} ms, max {row['gap_max_ms']:.0f} ms", flush=True)
+                row = None
+            rests = args.paint_rest if variant == "after" and args.paint_rest else [None]
+            for rest in rests:
+                if variant != "before":
+                    if rest is not None:
+                        import chipsim.gui.main_window as MW
+                        MW.PAINT_REST = rest
+                    row = run_window(app, project, n, variant, args.profile, args.stalls)
+                    if rest is not None:
+                        row["variant"] = f"after(rest {rest:g})"
+                row["alone_step_ms"] = alone if alone is not None else float("nan")
+                rows.append(row)
+                print(f"{project} [{row['variant']}]: {row['particles']:,} particles, {n} steps "
+                      f"in {row['wall_s']:.1f} s; gaps median {row['gap_median_ms']:.1f} ms, p95 "
+                      f"{row['gap_p95_ms']:.1f} ms, max {row['gap_max_ms']:.0f} ms; "
+                      f"{row['window_step_ms'] / row['alone_step_ms'] - 1:+.0%} against the "
+                      "solver alone", flush=True)
     if before is not None:
         import shutil
         shutil.rmtree(before, ignore_errors=True)
@@ -340,7 +354,7 @@ def main(argv=None) -> int:
         w.writeheader()
         w.writerows(rows)
     print(f"\nwrote {args.csv}")
-    bad = [r for r in rows if r["variant"] == "after" and not args.tree
+    bad = [r for r in rows if r["variant"].startswith("after") and not args.tree
            and (r["gap_median_ms"] > 20 or r["gap_p95_ms"] > 100)]
     for r in bad:
         print(f"over the bar (median 20 ms, p95 100 ms): {r['project']}")
