@@ -297,6 +297,18 @@ class SolidModel:
     def energy(self, state) -> dict:
         return {}
 
+    def stable_dt(self, state) -> float:
+        """The model's own time-step bound [s] (inf: none beyond the solver's)."""
+        return math.inf
+
+    #: ``shear_strength(state, index) -> (k,)`` [Pa], the shear flow stress of particles
+    #: ``index`` (the friction limit on rigid surfaces, ``frictionShearLimit``), where the
+    #: model has a flow stress; None where it has none
+    shear_strength = None
+    #: ``thermal_columns() -> (temperature, internal energy)`` arrays of the particles, where
+    #: the model carries a temperature (heat into a conducting tool); None where it does not
+    thermal_columns = None
+
 
 class CorotatedSolid(SolidModel):
     """Corotated total-Lagrangian SPH (Becker, Ihmsen & Teschner 2009), see the module docstring."""

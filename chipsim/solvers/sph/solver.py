@@ -200,12 +200,13 @@ class SPHSolver(Solver):
                                                 solid, resume)
             self.notes += self.solid_model.notes
         if self.surfaces is not None and self.solid_model is not None and \
-                spec["frictionShearLimit"] and hasattr(self.solid_model, "shear_strength"):
+                spec["frictionShearLimit"] and self.solid_model.shear_strength is not None:
             # friction on the rigid surfaces at most the solid's shear flow stress
             self.surfaces.shear_limit = self.solid_model.shear_strength
         # heat conduction into the rigid tool (key toolHeatConduction)
         self.tool_heat = None
-        if self.surfaces is not None and hasattr(self.solid_model, "thermal_columns"):
+        if self.surfaces is not None and self.solid_model is not None and \
+                self.solid_model.thermal_columns is not None:
             self.tool_heat = ToolHeat.build(spec, state, self.surfaces,
                                             *self.solid_model.thermal_columns())
             if self.tool_heat is not None:
@@ -625,7 +626,7 @@ class SPHSolver(Solver):
             dt = min(dt, 0.125 * h * h / self.nu_max)
         if self.surfaces is not None:
             dt = min(dt, self.surfaces.stable_dt())
-        if self.solid_model is not None and hasattr(self.solid_model, "stable_dt"):
+        if self.solid_model is not None:
             dt = min(dt, self.solid_model.stable_dt(state))     # updated-Lagrangian: viscosity
         return min(dt, self.contact_dt)
 
