@@ -94,15 +94,14 @@ class CuttingRecorder:
     def _zone_source(self, sim):
         """``(surfaces, tool index, clearance angle [deg], radius [m])`` when the tool is a
         rigid surface whose contacts can be split into rake face, edge and flank, else None."""
-        S = getattr(sim.solver, "surfaces", None)
-        names = getattr(S, "names", None)
-        if S is None or names is None or "tool" not in names:
+        S = sim.solver.surfaces                 # the contract: RigidSurfaces or None
+        if S is None or "tool" not in S.names:
             return None
         v = sim.spec.values
         clearance = 90.0 - v["wedgeAngle"] - v["cuttingAngle"]
         wp = sim.state.body == self.workpiece
         radius = float(np.median(sim.state.radius[wp])) if wp.any() else 0.0
-        return S, names.index("tool"), clearance, radius
+        return S, S.names.index("tool"), clearance, radius
 
     def _zone_forces(self, sim) -> np.ndarray:
         S, tool, clearance, radius = self._zones
