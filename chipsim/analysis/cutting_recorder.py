@@ -24,10 +24,10 @@ cell of a tool that conducts heat (``toolHeatConduction``; NaN for an adiabatic 
 ``contact_length`` [mm] the tool-chip contact length along the rake face
 (``cutting.rake_contact_length``), ``Fc_edge, Ft_edge, Fc_flank, Ft_flank`` [N/mm] the parts
 of ``Fc, Ft`` that act on the cutting edge and on the flank (``cutting.tool_contact_split``;
-the rake face carries the rest), averaged like the total (NaN where the tool is not a rigid
-surface), ``cut_depth`` [mm] the depth of cut, how far below the uncut surface the machined
-surface lies behind the tool (``cutting.cut_depth``; the uncut chip thickness where the edge
-parts chip and workpiece at its height).
+the rake face carries the rest), averaged over every ``ZONE_EVERY``-th step of the row (NaN
+where the tool is not a rigid surface), ``cut_depth`` [mm] the depth of cut, how far below
+the uncut surface the machined surface lies behind the tool (``cutting.cut_depth``; the uncut
+chip thickness where the edge parts chip and workpiece at its height).
 """
 
 from __future__ import annotations
@@ -41,6 +41,9 @@ from chipsim.analysis import cutting as CU
 
 #: steps per row of forces.csv
 EVERY = 200
+#: the edge/flank split is sampled every this many steps (it costs about 0.15 ms, 4 % of a step
+#: of the shipped cut, where the total force is read every step)
+ZONE_EVERY = 10
 COLUMNS = ["time", "cut_length", "Fx", "Fy", "Fz", "Fc", "Ft", "chip_thickness", "T_max",
            "eps_p_max", "T_interface", "T_tool_max", "contact_length", "Fc_edge", "Ft_edge",
            "Fc_flank", "Ft_flank", "cut_depth"]
@@ -59,6 +62,7 @@ class CuttingRecorder:
         self._sum = np.zeros(3)
         self._count = 0
         self._zone_sum = np.zeros(4)              # Fc, Ft of the edge and of the flank
+        self._zone_count = 0
         self._zones = self._zone_source(sim)
         # the tool force through the one way to read it (Simulation.tool_force, the solver's
         # body_forces); NaN where the solver does not report it
@@ -77,17 +81,20 @@ class CuttingRecorder:
         if f is not None:
             self._sum += f
             self._count += 1
-            if self._zones is not None:
+            if self._zones is not None and sim.steps % ZONE_EVERY == 0:
                 self._zone_sum += self._zone_forces(sim)
+                self._zone_count += 1
         if sim.steps % self.every == 0:
             self._flush(sim)
 
     def _flush(self, sim) -> None:
         n = self._count
         mean = self._sum / n if n else np.full(3, math.nan)
-        zones = self._zone_sum / n if n and self._zones is not None else np.full(4, math.nan)
+        nz = self._zone_count
+        zones = self._zone_sum / nz if nz and self._zones is not None else np.full(4, math.nan)
         self._sum[:] = 0.0
         self._zone_sum[:] = 0.0
+        self._zone_count = 0
         self._count = 0
         self._sample(sim, mean, zones)
 
